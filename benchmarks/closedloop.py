@@ -30,14 +30,14 @@ import time
 import control as ct
 import numpy as np
 
-from railss import closedloop
-from railss.batched import covariance_batch
-from railss.closedloop import closed_loop
-from railss.comfort_index import _prepared, comfort
-from railss.eom import carbody_points, carbody_shape
-from railss.loopbatch import loop_covariance_batch
-from railss.loopcov import loop_covariances, loop_integral
-from railss.params import Vehicle
+from railss.active import closedloop
+from railss.active.closedloop import closed_loop
+from railss.active.loopbatch import loop_covariance_batch
+from railss.active.loopcov import loop_covariances, loop_integral
+from railss.covariance.batched import covariance_batch
+from railss.model.eom import carbody_points, carbody_shape
+from railss.ride.comfort_index import _prepared, comfort
+from railss.vehicle.params import Vehicle
 
 A = 1.08e-6
 

@@ -23,14 +23,14 @@ import time
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from railss.batched import covariance_batch
-from railss.comfort_index import ComfortRow, _prepared, comfort, n_mv, profile_max
-from railss.eom import carbody_points, carbody_shape, model_bending
-from railss.integral import covariance_integral
-from railss.params import Vehicle
-from railss.spectral import covariance_residue, spectral_model
-from railss.stacked import stack_prepare
-from railss.track import check_speed
+from railss.covariance.batched import covariance_batch
+from railss.covariance.integral import covariance_integral
+from railss.covariance.spectral import covariance_residue, spectral_model
+from railss.covariance.stacked import stack_prepare
+from railss.model.eom import carbody_points, carbody_shape, model_bending
+from railss.ride.comfort_index import ComfortRow, _prepared, comfort, n_mv, profile_max
+from railss.track.spectra import check_speed
+from railss.vehicle.params import Vehicle
 
 A = 1.08e-6
 

@@ -1,4 +1,4 @@
-"""Timing of railss.timedomain and its stages: a 600 s run at 200 km/h (flexible, three points).
+"""Timing of railss.timedomain.run and its stages: a 600 s run at 200 km/h (flexible, three points).
 
 Prints the wall time of each stage and of the whole call, best of a few repeats,
 the time of the predicted scatter at 200 km/h and at 0.1 km/h (its cost must not
@@ -12,11 +12,12 @@ import time
 
 import numpy as np
 
-from railss import cascade, scatter, trackgen
-from railss import timedomain as sim
-from railss.eom import carbody_shape
-from railss.params import Vehicle
-from railss.spectral import spectral_model
+from railss.covariance.spectral import spectral_model
+from railss.model.eom import carbody_shape
+from railss.timedomain import cascade, scatter
+from railss.timedomain import run as sim
+from railss.track import sampled as trackgen
+from railss.vehicle.params import Vehicle
 
 REPEATS = 3
 SPEED_KMH = 200.0

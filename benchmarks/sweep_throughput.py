@@ -36,7 +36,7 @@ import distributed  # noqa: E402
 import numpy as np  # noqa: E402
 
 from railss.engine import Engine, dask_executor  # noqa: E402
-from railss.studies import sweep  # noqa: E402
+from railss.studies.sweep import sweep  # noqa: E402
 
 SPEED = 200.0
 
@@ -74,7 +74,7 @@ def main() -> None:
     with dask_executor(workers=2) as ex:
         start = time.perf_counter() - t0
         # "running": every worker has imported railss (as after a first study)
-        distributed.default_client().run(importlib.import_module, "railss.studies")
+        distributed.default_client().run(importlib.import_module, "railss.studies.sweep")
         print(f"{'(local Dask cluster start-up, 2 processes)':<46} {'':>13}  {start:7.2f} s")
         t_dask, dask = timed(
             "Dask, 2 workers (cluster already running)",

@@ -5,14 +5,14 @@ actuator:
 
 * the skyhook ``F_sec_i = -C v_pivot_i`` whose busier actuator uses the
   budget (N_MV falls steadily with C, so it is the best skyhook within it);
-* the LQG controller of :func:`railss.design.lqg_design` (pivot velocities and
+* the LQG controller of :func:`railss.design.lqg.lqg_design` (pivot velocities and
   three accelerometers measured; weighted accelerations at the front, centre,
   rear and both ends penalised; order-8 Padé delays), its force weight tuned
   so that its busier actuator uses the budget exactly.
 
 Both are judged exactly (``railss.comfort`` and ``comfort_profile`` with
 ``controller=``: axle delays exact); the LQG is also judged on its own design
-plant (:func:`railss.design.design_comfort`), to show the Padé error.  Writes
+plant (:func:`railss.design.lqg.design_comfort`), to show the Padé error.  Writes
 ``active_lqg.csv``.
 
 Usage: python examples/active_lqg.py [OUTPUT_DIR]   (default: ./railss-output)
@@ -27,9 +27,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 import railss
-from railss.controllers import skyhook
-from railss.design import design_comfort, lqg_design
-from railss.output import write_atomic
+from railss.active.controllers import skyhook
+from railss.design.lqg import design_comfort, lqg_design
+from railss.io.output import write_atomic
 
 SPEED = 250.0
 BUDGETS = (1000.0, 2000.0, 4000.0)  # N r.m.s. per actuator

@@ -8,7 +8,7 @@ At 250 km/h on the poor track, Table 1, exact closed-loop values:
    rigid-body part, fed to an ideal point actuator at the centre
    (``F_x13p2``); the first bending mode's closed-loop frequency ``f_b1`` and
    damping ratio show what it does;
-3. the LQG design of :func:`railss.design.lqg_design` with and without the
+3. the LQG design of :func:`railss.design.lqg.lqg_design` with and without the
    centre actuator, each actuator within 2 kN r.m.s.
 
 Writes ``active_modal.png`` (N_MV along the carbody).
@@ -29,9 +29,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import railss
-from railss.closedloop import closed_loop
-from railss.controllers import modal_skyhook, skyhook
-from railss.design import lqg_design
+from railss.active.closedloop import closed_loop
+from railss.active.controllers import modal_skyhook, skyhook
+from railss.design.lqg import lqg_design
 
 SPEED = 250.0
 

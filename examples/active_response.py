@@ -6,8 +6,8 @@ front, centre and rear, for the passive vehicle, the skyhook and the LQG
 design that each use 2 kN r.m.s. on the busier actuator (poor track); then
 N_MV(x) along the carbody, passive against active.  The closed-loop response
 is solved frequency by frequency from the second-order model
-(:func:`railss.closedloop.loop_response`); with C = 0 it is checked against
-the passive :func:`railss.frequency.acceleration_response`.  Writes
+(:func:`railss.active.closedloop.loop_response`); with C = 0 it is checked against
+the passive :func:`railss.ride.frequency.acceleration_response`.  Writes
 ``active_response.png``.
 
 Usage: python examples/active_response.py [OUTPUT_DIR]   (default: ./railss-output)
@@ -27,11 +27,11 @@ import numpy as np
 from scipy.optimize import brentq
 
 import railss
-from railss.carbody import carbody_points, carbody_shape
-from railss.closedloop import closed_loop, loop_response
-from railss.controllers import skyhook
-from railss.design import lqg_design
-from railss.frequency import acceleration_response, delay_factors
+from railss.active.closedloop import closed_loop, loop_response
+from railss.active.controllers import skyhook
+from railss.design.lqg import lqg_design
+from railss.ride.frequency import acceleration_response, delay_factors
+from railss.vehicle.carbody import carbody_points, carbody_shape
 
 SPEED = 250.0
 BUDGET = 2000.0  # N r.m.s., busier actuator, poor track

@@ -21,8 +21,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 import railss
-from railss.controllers import skyhook
-from railss.output import write_atomic
+from railss.active.controllers import skyhook
+from railss.io.output import write_atomic
 
 SPEEDS = (100.0, 150.0, 200.0, 250.0, 300.0)
 GAINS = (0.0, 1e4, 2e4, 3e4, 5e4, 7e4, 1e5, 1.5e5, 2e5)  # N·s/m per actuator

@@ -20,13 +20,13 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from railss.bands import band_breakdown
-from railss.frequency import acceleration_response, axle_response
-from railss.modal import modal_analysis
-from railss.output import save_figure
-from railss.params import Vehicle
+from railss.io.output import save_figure
+from railss.model.modal import modal_analysis
 from railss.plots.frequency import bands_figure, bode_figure
-from railss.report import write_report
+from railss.report.build import write_report
+from railss.ride.bands import band_breakdown
+from railss.ride.frequency import acceleration_response, axle_response
+from railss.vehicle.params import Vehicle
 
 
 def main(out: Path) -> None:

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from railss.params import Vehicle
-from railss.studies import sweep
+from railss.studies.sweep import sweep
+from railss.vehicle.params import Vehicle
 
 
 def ranges(speeds) -> str:

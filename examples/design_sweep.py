@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 
 import numpy as np
 
-from railss.studies import sweep
+from railss.studies.sweep import sweep
 
 
 def main(out_dir: Path) -> None:

@@ -20,9 +20,9 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
 
-from railss.measured import estimate_track, read_track
-from railss.output import save_figure, write_atomic
-from railss.track import TRACK_SPECTRA
+from railss.io.output import save_figure, write_atomic
+from railss.track.measured import estimate_track, read_track
+from railss.track.spectra import TRACK_SPECTRA
 
 CSV = Path(__file__).with_name("measured_track.csv")
 

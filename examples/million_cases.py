@@ -10,8 +10,8 @@ How it runs:
 
 * the client ships each task the grid's axes and a range of case indices (a few
   kilobytes, whatever the number of cases); the worker builds its cases
-  (:meth:`railss.cases.CaseTable.from_axes`), evaluates them
-  (:meth:`railss.studies.Study.run`) and writes its part, one row per case,
+  (:meth:`railss.studies.cases.CaseTable.from_axes`), evaluates them
+  (:meth:`railss.studies.sweep.Study.run`) and writes its part, one row per case,
   ``part-000012.csv`` (or ``.parquet`` when pyarrow is installed), atomically;
 * a part's name is its chunk index: when a worker dies, Dask runs its task
   again elsewhere and the part is written whole, once (a re-run replaces it);
@@ -39,15 +39,15 @@ from pathlib import Path
 
 import numpy as np
 
-from railss.cases import CaseTable, grid_axes
 from railss.engine import dask_executor
-from railss.output import atomic_path
-from railss.studies import BATCH, Study
+from railss.io.output import atomic_path
+from railss.studies.cases import CaseTable, grid_axes
+from railss.studies.sweep import BATCH, Study
 
 N_SPEEDS = 25
 MAX_CHUNK = 40 * BATCH  # 10 240 cases: a few seconds of work per task
 PART_GLOB = "part-*"
-TEMP_GLOB = ".part-*.tmp"  # left by a worker killed while writing (see railss.output)
+TEMP_GLOB = ".part-*.tmp"  # left by a worker killed while writing (see railss.io.output)
 
 
 def study_axes(n_cases: int) -> tuple:

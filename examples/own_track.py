@@ -14,11 +14,11 @@ import json
 import sys
 from pathlib import Path
 
-from railss.comfort_index import comfort
-from railss.measured import read_track
-from railss.measured_comfort import measured_comfort
-from railss.output import write_atomic
-from railss.timedomain import simulate
+from railss.io.output import write_atomic
+from railss.ride.comfort_index import comfort
+from railss.ride.measured_comfort import measured_comfort
+from railss.timedomain.run import simulate
+from railss.track.measured import read_track
 
 CSV = Path(__file__).with_name("measured_track.csv")
 SPEEDS = [100.0, 160.0]

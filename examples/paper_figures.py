@@ -12,8 +12,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from railss.figures import figure2, figure5, write_figures
-from railss.params import Vehicle
+from railss.studies.figures import figure2, figure5, write_figures
+from railss.vehicle.params import Vehicle
 
 
 def main(out_dir: Path) -> None:

@@ -18,11 +18,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from railss.comfort_index import comfort
-from railss.output import save_figure
-from railss.params import Vehicle
+from railss.io.output import save_figure
 from railss.plots.style import POINT_STYLE
-from railss.timedomain import simulate
+from railss.ride.comfort_index import comfort
+from railss.timedomain.run import simulate
+from railss.vehicle.params import Vehicle
 
 SPEEDS = (100, 150, 200, 250, 300)
 SEEDS = range(4)

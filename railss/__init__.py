@@ -1,11 +1,11 @@
 """railss: vertical vibration of railway vehicles and passenger comfort.
 
 After M. Dumitriu, "On the critical points of vertical vibration in a railway
-vehicle".  The pipeline, one module per stage (see ``docs/architecture.rst``):
+vehicle".  The pipeline, one package per stage (see ``docs/architecture.rst``):
 
-``params`` → ``beam`` → ``eom`` → ``statespace`` / ``modal`` → ``track`` and
-``weighting`` → ``spectral`` → ``comfort_index`` → ``studies``, ``frequency``,
-``timedomain`` → ``report`` and the CLI.
+``io`` → ``vehicle`` → ``model`` → ``track`` → ``standards`` → ``covariance`` →
+``active`` → ``ride`` → ``studies`` → ``design`` → ``timedomain`` → ``report`` →
+``plots`` → ``cli``.
 
 Each stage's entry point and its result class are exported here.  They are
 imported on first use, so that ``import railss`` (and the CLI) stays light.
@@ -17,36 +17,36 @@ __version__ = "0.1.0"
 
 # public name -> the module that defines it
 _EXPORTS = {
-    "Vehicle": "params",
-    "BeamCarbody": "modaldata",
-    "ModalCarbody": "modaldata",
-    "CarbodyMode": "modaldata",
-    "read_modal_file": "modaldata",
-    "write_modal_file": "carbody",
+    "Vehicle": "vehicle.params",
+    "BeamCarbody": "vehicle.modaldata",
+    "ModalCarbody": "vehicle.modaldata",
+    "CarbodyMode": "vehicle.modaldata",
+    "read_modal_file": "vehicle.modaldata",
+    "write_modal_file": "vehicle.carbody",
     "RailssError": "errors",
     "InputError": "errors",
     "ParameterError": "errors",
     "ParameterFileError": "errors",
-    "EquationsOfMotion": "eom",
-    "physical_model": "eom",
-    "symmetric_model": "eom",
-    "antisymmetric_model": "eom",
-    "vehicle_system": "statespace",
-    "pm_systems": "statespace",
-    "plant": "active",
-    "design_plant": "pade",
-    "ModalResult": "modal",
-    "modal_analysis": "modal",
-    "ComfortResult": "comfort_index",
-    "ProfileResult": "comfort_index",
-    "comfort": "comfort_index",
-    "comfort_profile": "comfort_index",
-    "SweepResult": "studies",
-    "sweep": "studies",
-    "acceleration_response": "frequency",
-    "SimulationResult": "timedomain",
-    "simulate": "timedomain",
-    "write_report": "report",
+    "EquationsOfMotion": "model.eom",
+    "physical_model": "model.eom",
+    "symmetric_model": "model.eom",
+    "antisymmetric_model": "model.eom",
+    "vehicle_system": "model.statespace",
+    "pm_systems": "model.statespace",
+    "plant": "active.plant",
+    "design_plant": "design.pade",
+    "ModalResult": "model.modal",
+    "modal_analysis": "model.modal",
+    "ComfortResult": "ride.comfort_index",
+    "ProfileResult": "ride.comfort_index",
+    "comfort": "ride.comfort_index",
+    "comfort_profile": "ride.comfort_index",
+    "SweepResult": "studies.sweep",
+    "sweep": "studies.sweep",
+    "acceleration_response": "ride.frequency",
+    "SimulationResult": "timedomain.run",
+    "simulate": "timedomain.run",
+    "write_report": "report.build",
 }
 
 __all__ = sorted(_EXPORTS)

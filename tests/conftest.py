@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from railss.params import PARAMETER_NAMES, Vehicle
+from railss.vehicle.params import PARAMETER_NAMES, Vehicle
 
 
 def perturbed_vehicle(seed: int, spread: float = 0.3) -> Vehicle:

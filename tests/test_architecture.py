@@ -14,21 +14,30 @@ import pytest
 
 import railss
 
-_LOOP = ("closedloop", "loopint", "loopcov", "loopbatch")  # a controller in the loop
-# stage of each module, in pipeline order (docs/architecture.rst)
+# stage of each module, in pipeline order (docs/architecture.rst); a package's
+# modules are listed in the order they may import each other
 STAGES = [
-    ("errors", "realvalue", "inputfile", "output", "engine"),
-    ("modaldata", "params", "paramfile"),
-    ("beam", "carbody"),
-    ("assembly", "eom"),
-    ("statespace", "poles", "modal", "active", "controllers"),
-    ("track", "measured", "excitation", "weighting"),
-    ("spectral", "batched", "stacked", "integral", "profile", "indices", *_LOOP),
-    ("comfort_result", "comfort_index", "measured_comfort", "pade", "design"),
-    ("cases", "sweep_rows", "sweep_result", "studies"),
-    ("frequency", "spectrum", "bands"),
-    ("trackgen", "cascade", "scatter", "records", "actuator_records", "timedomain"),
-    ("figures", "report", "report_html"),
+    ("errors", "realvalue", "engine", "io.inputfile", "io.output"),
+    ("vehicle.beam", "vehicle.modaldata"),
+    ("vehicle.params", "vehicle.paramfile"),
+    ("vehicle.carbody",),
+    ("model.assembly", "model.eom"),
+    ("model.statespace", "model.poles", "model.modal"),
+    ("track.spectra", "track.measured", "track.excitation", "track.sampled"),
+    ("standards.en12299", "standards.iso2631", "standards.sperling"),
+    ("standards.weighting", "standards.indices"),
+    ("covariance.spectral",),
+    ("covariance.batched", "covariance.stacked", "covariance.integral"),
+    ("covariance.profile", "covariance.band"),
+    ("active.plant", "active.controllers"),
+    ("active.closedloop", "active.loopint", "active.loopcov", "active.loopbatch"),
+    ("ride.comfort_result", "ride.comfort_index", "ride.measured_comfort"),
+    ("ride.frequency", "ride.spectrum", "ride.bands"),
+    ("studies.cases", "studies.rows", "studies.result", "studies.sweep", "studies.figures"),
+    ("design.pade", "design.lqg"),
+    ("timedomain.cascade", "timedomain.scatter", "timedomain.records"),
+    ("timedomain.actuator_records", "timedomain.run"),
+    ("report.build", "report.html"),
 ]
 RANK = {name: i for i, names in enumerate(STAGES) for name in names}
 PLOTS, CLI = len(STAGES), len(STAGES) + 1
@@ -41,8 +50,6 @@ MODULES = sorted(
 
 def _rank(module: str) -> int:
     short = module.removeprefix("railss.")
-    if short.startswith("standards."):
-        return RANK["weighting"]
     if short.startswith("plots."):
         return PLOTS
     if short.startswith("cli."):
@@ -124,4 +131,4 @@ def test_top_level_exports_resolve():
     for name in railss.__all__:
         obj = getattr(railss, name)
         assert obj is not None
-    assert isinstance(importlib.import_module("railss.comfort_index"), type(railss))
+    assert isinstance(importlib.import_module("railss.ride.comfort_index"), type(railss))

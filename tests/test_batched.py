@@ -4,14 +4,20 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from railss.batched import _PAIR_J, _PAIR_K, _PAIR_LAG, covariance_batch, fallback_speeds
-from railss.beam import beam_modes
-from railss.comfort_index import comfort, profile_from_covariance, profile_max
-from railss.eom import carbody_shape, model_bending
-from railss.params import Vehicle
-from railss.profile import _shape_rows
-from railss.spectral import _GAP, _min_gap, axle_offsets, covariance_residue, spectral_model
-from railss.track import OMEGA_C, OMEGA_R
+from railss.covariance.batched import _PAIR_J, _PAIR_K, _PAIR_LAG, covariance_batch, fallback_speeds
+from railss.covariance.profile import _shape_rows
+from railss.covariance.spectral import (
+    _GAP,
+    _min_gap,
+    axle_offsets,
+    covariance_residue,
+    spectral_model,
+)
+from railss.model.eom import carbody_shape, model_bending
+from railss.ride.comfort_index import comfort, profile_from_covariance, profile_max
+from railss.track.spectra import OMEGA_C, OMEGA_R
+from railss.vehicle.beam import beam_modes
+from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle
 
 A_GOOD = 4.032e-7

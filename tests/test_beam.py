@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from railss.beam import beam_modes, free_free_roots
-from railss.params import Vehicle
+from railss.vehicle.beam import beam_modes, free_free_roots
+from railss.vehicle.params import Vehicle
 
 
 def test_roots_of_eq4():

@@ -1,4 +1,4 @@
-"""Tests of railss.cascade: the modal, first-order-hold cascade vehicle → Wa·Wb."""
+"""Tests of railss.timedomain.cascade: the modal, first-order-hold cascade vehicle → Wa·Wb."""
 
 from __future__ import annotations
 
@@ -6,13 +6,18 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from railss.cascade import accelerations, modal_cascade, transient_time, weighted_response
-from railss.eom import carbody_shape
-from railss.params import Vehicle
-from railss.spectral import spectral_model
-from railss.statespace import first_order
-from railss.trackgen import axle_inputs
-from railss.weighting import wab_abcd
+from railss.covariance.spectral import spectral_model
+from railss.model.eom import carbody_shape
+from railss.model.statespace import first_order
+from railss.standards.weighting import wab_abcd
+from railss.timedomain.cascade import (
+    accelerations,
+    modal_cascade,
+    transient_time,
+    weighted_response,
+)
+from railss.track.sampled import axle_inputs
+from railss.vehicle.params import Vehicle
 
 A_POOR = 1.080e-6  # paper, section 3.1
 

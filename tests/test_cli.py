@@ -7,9 +7,9 @@ import sys
 import pytest
 
 from railss.cli.main import main
-from railss.comfort_index import comfort
-from railss.modal import modal_analysis
-from railss.params import Vehicle
+from railss.model.modal import modal_analysis
+from railss.ride.comfort_index import comfort
+from railss.vehicle.params import Vehicle
 
 UNDAMPED = [f"--set={n}=0" for n in ("c_zc", "c_zb", "c_xc", "c_thc", "zeta_s")]
 
@@ -259,7 +259,7 @@ ACTUATOR_KEYS = {"speed_kmh", "model", "name", "force_rms_N", "stroke_rms_m"}
 
 
 def test_comfort_skyhook_json(capsys):
-    from railss.controllers import skyhook
+    from railss.active.controllers import skyhook
 
     argv = ["comfort", "--speed", "200", "250", "--model", "both", "--json"]
     code, out, err = run(capsys, *argv, "--skyhook", "5e4")
@@ -373,7 +373,7 @@ def test_comfort_active_bad_input_exit_2(capsys, tmp_path, extra, fragment):
 def test_sweep_skyhook_csv_figure_and_json(capsys, tmp_path):
     import csv
 
-    from railss.controllers import skyhook
+    from railss.active.controllers import skyhook
 
     out, fig = tmp_path / "sky.csv", tmp_path / "sky.png"
     argv = ["sweep", "--param", "skyhook", "--values", "0,5e4", "--speed", "250"]

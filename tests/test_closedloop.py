@@ -1,4 +1,4 @@
-"""Tests of railss.closedloop: exact closed-loop comfort against independent routes."""
+"""Tests of railss.active.closedloop: exact closed-loop comfort against independent routes."""
 
 from __future__ import annotations
 
@@ -8,14 +8,14 @@ import pytest
 from conftest import perturbed_vehicle
 
 import railss
-from railss.closedloop import closed_loop
-from railss.comfort_index import comfort, comfort_profile, n_mv
-from railss.eom import carbody_shape
+from railss.active.closedloop import closed_loop
+from railss.active.loopcov import actuator_rows, loop_covariances, loop_integral, loop_response
 from railss.errors import InputError
-from railss.loopcov import actuator_rows, loop_covariances, loop_integral, loop_response
-from railss.params import Vehicle
-from railss.spectral import axle_offsets
-from railss.track import temporal_psd
+from railss.model.eom import carbody_shape
+from railss.ride.comfort_index import comfort, comfort_profile, n_mv
+from railss.track.excitation import axle_offsets
+from railss.track.spectra import temporal_psd
+from railss.vehicle.params import Vehicle
 
 A_POOR = 1.080e-6  # paper, section 3.1
 
@@ -82,8 +82,8 @@ def test_covariance_equals_direct_integral(seed, kind, model, speeds):
 def test_closed_loop_pole_on_a_track_filter_pole():
     # at V = -λ/Ω_c the shaping filter's pole -V Ω_c sits on a closed-loop pole λ: the
     # residue form's simple-pole sums break there, the joint-state form must not
-    from railss.loopcov import _SHAPING_GAP, _min_gap, _modal
-    from railss.track import OMEGA_C
+    from railss.active.loopcov import _SHAPING_GAP, _min_gap, _modal
+    from railss.track.spectra import OMEGA_C
 
     v = Vehicle()
     cl = closed_loop(v, "flexible", dynamic_controller(scale=0.5))
@@ -262,7 +262,7 @@ def test_bad_controllers_are_input_errors(K, name, fragment):
 def test_simulation_in_closed_loop_agrees_with_spectral():
     # the closed loop's modal cascade driven over a random track: as the passive test
     # of tests/test_simulate.py, a 600-s record is within 6 % (> 3 predicted sd)
-    from railss.timedomain import simulate
+    from railss.timedomain.run import simulate
 
     K = dynamic_controller(scale=0.5)
     D = K.D.copy()
@@ -275,9 +275,9 @@ def test_simulation_in_closed_loop_agrees_with_spectral():
         err = run.N_MV_time / run.N_MV_spectral - 1
         assert np.all(np.abs(err) < 0.06), err
         assert np.all(run.cv_time < 0.02)
-        # the actuators over the same record (railss.actuator_records): the exact values
+        # the actuators over the same record (railss.timedomain.actuator_records): the exact values
         # are comfort(..., controller=K).actuators; each record r.m.s. (force, stroke)
-        # lies within 4 of its predicted standard deviations of them (railss.scatter's
+        # lies within 4 of its predicted standard deviations of them (railss.timedomain.scatter's
         # exact integral, 1.6-2.1 % of the value here; measured at most 1.2 sd)
         acts = run.actuators
         assert acts.names == tuple(r.name for r in ref.actuators)

@@ -3,19 +3,19 @@
 import numpy as np
 import pytest
 
-from railss.comfort_index import (
+from railss.covariance.integral import covariance_integral
+from railss.covariance.spectral import covariance_residue, spectral_model
+from railss.errors import InputError
+from railss.model.eom import carbody_shape
+from railss.ride.comfort_index import (
     PHI_95,
     carbody_covariance,
     comfort,
     comfort_profile,
     n_mv,
 )
-from railss.eom import carbody_shape
-from railss.errors import InputError
-from railss.integral import covariance_integral
-from railss.params import Vehicle
-from railss.spectral import covariance_residue, spectral_model
-from railss.track import irregularity_variance
+from railss.track.spectra import irregularity_variance
+from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle
 
 SPEEDS = [1.0, 7.0, 30.0, 90.0, 180.0, 250.0, 330.0, 500.0]
@@ -102,9 +102,9 @@ def test_covariance_against_plain_trapezoid_integral():
     V = 150 / 3.6
     w = np.linspace(1e-3, 2 * np.pi * 200, 400001)
     q = sm.eom.frequency_response(w)[:, :2, :]
-    from railss.spectral import axle_offsets
-    from railss.track import temporal_psd
-    from railss.weighting import wab_response
+    from railss.standards.weighting import wab_response
+    from railss.track.excitation import axle_offsets
+    from railss.track.spectra import temporal_psd
 
     tau = axle_offsets(v) / V
     h = -(w**2)[:, None] * np.einsum("ncj,nj->nc", q, np.exp(1j * w[:, None] * tau))
@@ -178,7 +178,7 @@ def test_bad_inputs(kwargs, name):
 
 
 def test_pade_view_converges_at_high_speed_and_is_a_control_system():
-    from railss.pade import pade_n_mv, pade_system
+    from railss.design.pade import pade_n_mv, pade_system
 
     sys = pade_system(speed_kmh=500, order=6, at=["centre"])
     assert sys.input_labels == ["eta1"]

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from railss.comfort_index import PHI_95, carbody_covariance, comfort, comfort_profile
-from railss.comfort_result import ComfortRow
 from railss.engine import Engine
-from railss.eom import carbody_points, carbody_shape
 from railss.errors import InputError
-from railss.indices import INDICES
-from railss.params import Vehicle
+from railss.model.eom import carbody_points, carbody_shape
+from railss.ride.comfort_index import PHI_95, carbody_covariance, comfort, comfort_profile
+from railss.ride.comfort_result import ComfortRow
+from railss.standards.indices import INDICES
+from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle
 
 ALL = ["nmv", "sperling", "iso2631-1", "iso2631-4", "vdv"]
@@ -41,7 +41,7 @@ def test_covariance_against_integral_for_every_index(vehicle):
 
 
 def test_index_values_from_their_own_weighting():
-    # formulas written out here (railss.indices docstring): Wz = (2e4 σ_B²)^0.15,
+    # formulas written out here (railss.standards.indices docstring): Wz = (2e4 σ_B²)^0.15,
     # a_w = σ (Wk, ISO Wb), VDV = (3T)^(1/4) σ_Wk; σ of each weighting by hand
     v = Vehicle()
     res = comfort(v, 200.0, index=["sperling", "iso2631-1", "iso2631-4"], duration=T)

@@ -6,18 +6,18 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from railss.carbody import carbody_shape
-from railss.controllers import (
+from railss.active.controllers import (
     check_signals,
     controller_from_file,
     modal_skyhook,
     skyhook,
     static_gain,
 )
-from railss.design import design_comfort, lqg_design
+from railss.design.lqg import design_comfort, lqg_design
+from railss.design.pade import pade_n_mv
 from railss.errors import InputError
-from railss.pade import pade_n_mv
-from railss.params import Vehicle
+from railss.vehicle.carbody import carbody_shape
+from railss.vehicle.params import Vehicle
 
 TABLE1 = Vehicle()
 
@@ -270,7 +270,7 @@ def test_lqg_design_refuses_bad_values(kwargs, name):
 def test_balanced_truncation_keeps_within_its_error_bound():
     import control as ct
 
-    from railss.design import balanced_truncation
+    from railss.design.lqg import balanced_truncation
 
     rng = np.random.default_rng(7)
     n = 12
@@ -357,7 +357,7 @@ def test_lqg_beats_the_skyhook_of_the_same_force_at_the_worst_point():
 # ------------------------------------------------ the skyhook axis of a sweep
 def test_sweep_skyhook_axis_is_the_closed_loop():
     import railss
-    from railss.studies import sweep
+    from railss.studies.sweep import sweep
 
     gains, speeds = [0.0, 4e4, 1.2e5], [150.0, 250.0]
     result = sweep({"skyhook": gains}, speeds_kmh=speeds, models="both")
@@ -385,7 +385,7 @@ def test_sweep_skyhook_axis_is_the_closed_loop():
 
 
 def test_sweep_skyhook_axis_refuses_a_negative_gain():
-    from railss.studies import sweep
+    from railss.studies.sweep import sweep
 
     with pytest.raises(InputError) as info:
         sweep({"skyhook": [0.0, -1.0]})

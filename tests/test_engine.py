@@ -13,10 +13,10 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 
 import railss.engine as engine_module
-from railss.comfort_index import comfort
 from railss.engine import Engine, dask_executor
 from railss.errors import InputError
-from railss.studies import sweep
+from railss.ride.comfort_index import comfort
+from railss.studies.sweep import sweep
 
 
 def _squares(offset, chunk):

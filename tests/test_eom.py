@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from railss.eom import (
+from railss.errors import InputError
+from railss.model.eom import (
     EquationsOfMotion,
     antisymmetric_model,
     carbody_points,
@@ -11,8 +12,7 @@ from railss.eom import (
     pm_transform,
     symmetric_model,
 )
-from railss.errors import InputError
-from railss.params import Vehicle
+from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle
 
 VEHICLES = [Vehicle(), perturbed_vehicle(1), perturbed_vehicle(2)]
@@ -122,7 +122,7 @@ def test_passive_models_have_no_forces_and_bf_is_checked():
 
 
 def test_force_response_is_the_direct_solve():
-    from railss.active import actuated_model
+    from railss.active.plant import actuated_model
 
     eom = actuated_model(Vehicle(), actuators_x=[2.0])
     w = 2 * np.pi * 8.0
@@ -135,7 +135,7 @@ def test_force_response_is_the_direct_solve():
 def test_more_bending_modes_still_split_into_the_pm_systems(nb):
     # eqs. (15)-(18) with T_2, T_4, ... in the + system and T_3, T_5, ... in the - system: the
     # energy assembly with nb beam modes decouples exactly as the paper's two-mode model does
-    from railss.modaldata import BeamCarbody
+    from railss.vehicle.modaldata import BeamCarbody
 
     phys = physical_model(Vehicle(carbody=BeamCarbody(nb)))
     assert phys.n_dof == 8 + nb

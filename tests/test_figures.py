@@ -1,4 +1,4 @@
-"""The paper's Figures 2-6 (railss.figures), the sweep plot and ``railss figures``."""
+"""The paper's Figures 2-6 (railss.studies.figures), the sweep plot and ``railss figures``."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from railss.cli.main import main
-from railss.comfort_index import comfort
 from railss.errors import InputError
-from railss.figures import (
+from railss.ride.comfort_index import comfort
+from railss.studies.figures import (
     figure2,
     figure3,
     figure4,
@@ -24,7 +24,7 @@ from railss.figures import (
     figure6,
     write_figures,
 )
-from railss.studies import sweep
+from railss.studies.sweep import sweep
 
 SPEEDS = np.arange(10.0, 301.0, 10.0)
 
@@ -142,7 +142,7 @@ def test_cli_figures_bad_input(tmp_path, capsys):
 def test_save_figure_is_whole_or_nothing(tmp_path):
     from matplotlib.figure import Figure
 
-    from railss.output import save_figure
+    from railss.io.output import save_figure
 
     fig = Figure()
     fig.subplots().plot([0, 1], [0, 1])
@@ -173,7 +173,7 @@ def test_save_figure_is_whole_or_nothing(tmp_path):
 
 
 def test_write_figures_saves_through_the_shared_helper(tmp_path, monkeypatch):
-    import railss.figures as figures
+    import railss.studies.figures as figures
 
     seen = []
     monkeypatch.setattr(figures, "paper_figures", lambda *a, **k: {"fig5": "F"})
@@ -189,7 +189,7 @@ def test_write_figures_saves_through_the_shared_helper(tmp_path, monkeypatch):
 
 
 def test_cli_figures_unwritable_location_before_any_work(tmp_path, monkeypatch, capsys):
-    import railss.figures as figures
+    import railss.studies.figures as figures
 
     monkeypatch.setattr(figures, "paper_figures", lambda *a, **k: pytest.fail("computed"))
     afile = tmp_path / "afile"
@@ -229,9 +229,9 @@ def test_model_error_looks_the_same_in_fig3_and_the_report():
 
 def test_every_figure_colours_a_point_alike():
     # plot_sweep (studies), plot_psd (spectra) and the report take one colour per point
-    from railss.bands import band_breakdown
     from railss.plots.frequency import plot_band_shares, plot_psd
     from railss.plots.style import POINT_COLOUR
+    from railss.ride.bands import band_breakdown
 
     bd = band_breakdown(speed_kmh=250.0)
     psd = {ln.get_label(): ln.get_color() for ln in plot_psd(bd.spectrum).get_lines()}
@@ -251,7 +251,7 @@ UNDAMPED += ["--set", "zeta_s=0"]
 
 
 def test_figures_refuse_an_undamped_vehicle_as_comfort_does(tmp_path, capsys):
-    # the reference is railss comfort's own refusal of the same vehicle (railss.spectral)
+    # the reference is railss comfort's own refusal of the same vehicle (railss.covariance.spectral)
     assert main(["comfort", "--speed", "250", *UNDAMPED]) == 2
     expected = capsys.readouterr().err
     assert "every mode must be damped" in expected
@@ -271,7 +271,7 @@ def test_figures_refuse_an_undamped_vehicle_as_comfort_does(tmp_path, capsys):
 def test_cli_figures_dpi_is_bounded_by_its_pixel_budget(tmp_path, capsys):
     # 600 dpi on the widest figure (13.2 x 4.2 in, railss.plots.paper) is 20 Mpixel
     from railss.cli.figures import MAX_DPI
-    from railss.output import MAX_RASTER_PIXELS
+    from railss.io.output import MAX_RASTER_PIXELS
 
     assert 13.2 * 4.2 * MAX_DPI**2 <= MAX_RASTER_PIXELS
     assert main(["figures", "--out", str(tmp_path / "f"), "--dpi", str(MAX_DPI + 1)]) == 2

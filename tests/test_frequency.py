@@ -1,4 +1,5 @@
-"""Tests of railss.frequency, railss.spectrum and railss.bands: FRDs, wheelbase filtering,
+"""Tests of railss.ride.frequency, railss.ride.spectrum and railss.ride.bands: FRDs, wheelbase
+filtering,
 weighted spectra, band shares."""
 
 from __future__ import annotations
@@ -14,16 +15,16 @@ import pytest
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from railss import bands as bn
-from railss import frequency as fr
-from railss import spectrum as sp
-from railss.beam import beam_modes
 from railss.cli.main import main
-from railss.comfort_index import comfort
-from railss.eom import carbody_shape, physical_model
 from railss.errors import InputError
-from railss.modal import modal_analysis
-from railss.params import PARAMETER_NAMES, Vehicle
+from railss.model.eom import carbody_shape, physical_model
+from railss.model.modal import modal_analysis
+from railss.ride import bands as bn
+from railss.ride import frequency as fr
+from railss.ride import spectrum as sp
+from railss.ride.comfort_index import comfort
+from railss.vehicle.beam import beam_modes
+from railss.vehicle.params import PARAMETER_NAMES, Vehicle
 
 # frequencies across the comfort band, with points near the Table 1 resonances
 F = np.array([0.3, 0.9, 1.175, 1.47, 2.2, 3.3, 5.0, 6.7, 8.06, 9.6, 12.0, 22.2, 40.0, 80.0])
@@ -168,7 +169,7 @@ def test_weighting_response_magnitudes():
     assert r.output_labels == ["acc_w"]
     # model notes, section 4: |Wa·Wb| of EN 12299 at 4, 8, 16 Hz
     np.testing.assert_allclose(np.abs(r.frdata[0, 0]), [0.822, 1.056, 0.918], atol=1.5e-3)
-    # railss.weighting docstring table: the ISO 2631 variant at 16 Hz is 0.8103
+    # railss.standards.weighting docstring table: the ISO 2631 variant at 16 Hz is 0.8103
     iso = fr.weighting_response([16.0], "iso2631")
     assert abs(iso.frdata[0, 0, 0]) == pytest.approx(0.8103, abs=1e-4)
 
@@ -363,7 +364,7 @@ def _one_line_exit_2(capsys, *needles):
 
 def _refuse_writes(monkeypatch):
     """Temporary files cannot be created, as in /proc or a read-only directory."""
-    import railss.output as output
+    import railss.io.output as output
 
     def refuse(*args, **kwargs):
         raise PermissionError(13, "Permission denied")

@@ -1,4 +1,4 @@
-"""Tests of railss.indices (comfort indices from a weighted r.m.s. value)."""
+"""Tests of railss.standards.indices (comfort indices from a weighted r.m.s. value)."""
 
 from __future__ import annotations
 
@@ -10,12 +10,13 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from railss import indices as ix
-from railss import weighting as wt
-from railss.comfort_index import PHI_95, carbody_covariance, n_mv
-from railss.eom import carbody_points, carbody_shape
+from railss.covariance import band as bc
 from railss.errors import InputError
-from railss.params import Vehicle
+from railss.model.eom import carbody_points, carbody_shape
+from railss.ride.comfort_index import PHI_95, carbody_covariance, n_mv
+from railss.standards import indices as ix
+from railss.standards import weighting as wt
+from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle
 
 
@@ -81,7 +82,7 @@ def test_vdv_needs_duration(bad):
 
 
 def test_does_not_import_comfort_index():
-    code = "import sys, railss.indices; print('railss.comfort_index' in sys.modules)"
+    code = "import sys, railss.standards.indices; print('railss.ride.comfort_index' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
@@ -128,12 +129,12 @@ def test_band_widens_to_full(model, speed):
     v = Vehicle()
     full = carbody_covariance(v, speed, model=model, standard="sperling")
     d = np.sqrt(np.diag(full))
-    whole = ix.band_covariance(v, speed, (0.0, np.inf), model=model)
+    whole = bc.band_covariance(v, speed, (0.0, np.inf), model=model)
     np.testing.assert_allclose(whole / np.outer(d, d), full / np.outer(d, d), atol=1e-9, rtol=0)
     # widening bands: the variances grow towards the full value
     last = np.zeros(len(d))
     for band in [(2.0, 10.0), (1.0, 20.0), (0.5, 40.0), (0.2, 100.0), (0.05, 1000.0)]:
-        var = np.diag(ix.band_covariance(v, speed, band, model=model))
+        var = np.diag(bc.band_covariance(v, speed, band, model=model))
         assert np.all(var > last)
         assert np.all(var < np.diag(full))
         last = var
@@ -143,9 +144,9 @@ def test_band_widens_to_full(model, speed):
 def test_bands_add_up():
     # [0.5, 3] + [3, 40] = [0.5, 40], with a split on no panel edge
     v = Vehicle()
-    a = ix.band_covariance(v, 100.0, (0.5, 3.0))
-    b = ix.band_covariance(v, 100.0, (3.0, 40.0))
-    c = ix.band_covariance(v, 100.0, ix.GBT5599_BAND)
+    a = bc.band_covariance(v, 100.0, (0.5, 3.0))
+    b = bc.band_covariance(v, 100.0, (3.0, 40.0))
+    c = bc.band_covariance(v, 100.0, ix.GBT5599_BAND)
     d = np.sqrt(np.diag(c))
     np.testing.assert_allclose((a + b) / np.outer(d, d), c / np.outer(d, d), atol=1e-9, rtol=0)
 
@@ -153,13 +154,13 @@ def test_bands_add_up():
 @pytest.mark.parametrize("bad", [(1.0,), (5.0, 2.0), (-1.0, 10.0), (np.nan, 3.0), "0.5-40"])
 def test_bad_band_raises(bad):
     with pytest.raises(InputError, match="band"):
-        ix.band_covariance(Vehicle(), 100.0, bad)
+        bc.band_covariance(Vehicle(), 100.0, bad)
 
 
 def test_expected_vdv_against_monte_carlo():
     # an Ornstein-Uhlenbeck process of r.m.s. sigma, exactly discretised (AR(1) with
     # rho = exp(-dt/tc)), is stationary Gaussian: its mean fourth-power dose over T
-    # must be 3 T sigma^4, i.e. VDV = (3T)^(1/4) sigma (railss.indices docstring)
+    # must be 3 T sigma^4, i.e. VDV = (3T)^(1/4) sigma (railss.standards.indices docstring)
     rng = np.random.default_rng(2631)
     sigma, tc, dt, T, runs = 0.15, 0.05, 0.005, 20.0, 400
     n = round(T / dt)
@@ -180,19 +181,19 @@ def test_phi_95_is_the_normal_quantile():
     # railss writes the constant out (no scipy.special at import); scipy's ndtri is the reference
     from scipy.special import ndtri
 
-    from railss.indices import PHI_95
+    from railss.standards.indices import PHI_95
 
     assert float(ndtri(0.95)) == PHI_95
 
 
 def test_rows_of_comfort_and_of_a_sweep_look_up_an_index_alike():
-    # ComfortRow.value and StudyRow.value share railss.indices.row_value: N_MV for "nmv", the
-    # row's own indices entry otherwise, and an input error naming what the row has
+    # ComfortRow.value and StudyRow.value share railss.standards.indices.row_value: N_MV for
+    # "nmv", the row's own indices entry otherwise, and an input error naming what the row has
     import pytest
 
-    from railss.comfort_index import comfort
     from railss.errors import InputError
-    from railss.studies import sweep
+    from railss.ride.comfort_index import comfort
+    from railss.studies.sweep import sweep
 
     crow = comfort(speeds_kmh=200, index="sperling").rows[0]
     srow = sweep({"EI": [3e9]}, speeds_kmh=200, index="sperling").rows[0]

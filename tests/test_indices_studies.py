@@ -14,13 +14,13 @@ import pytest
 
 matplotlib.use("Agg")
 
-from railss.bands import band_breakdown
 from railss.cli.main import main
-from railss.comfort_index import comfort
 from railss.errors import InputError
-from railss.indices import INDICES
-from railss.params import Vehicle
-from railss.studies import sweep
+from railss.ride.bands import band_breakdown
+from railss.ride.comfort_index import comfort
+from railss.standards.indices import INDICES
+from railss.studies.sweep import sweep
+from railss.vehicle.params import Vehicle
 
 ALL = ("nmv", "sperling", "iso2631-1", "iso2631-4")
 EXTRA_COLUMNS = ["Wz", "a_w_iso2631_1", "a_w_iso2631_4", "VDV"]
@@ -212,7 +212,7 @@ def test_skyhook_axis_gives_the_closed_loop_indices():
     # the closed loop through every weighting: against comfort(controller=skyhook(C)), an
     # independent call; at C = 2e4 N·s/m, 250 km/h, the flexible carbody is critical at the
     # centre by N_MV but above the rear bogie by Wz
-    from railss.controllers import skyhook
+    from railss.active.controllers import skyhook
 
     C = 2e4
     res = sweep({"skyhook": [C]}, speeds_kmh=250, index="sperling,iso2631-1", n_profile=0)

@@ -1,11 +1,11 @@
-"""railss.inputfile: only regular files, with a size limit, are read."""
+"""railss.io.inputfile: only regular files, with a size limit, are read."""
 
 import os
 
 import pytest
 
 from railss.errors import InputError
-from railss.inputfile import read_input
+from railss.io.inputfile import read_input
 
 
 def test_reads_a_regular_file_and_drops_a_bom(tmp_path):

@@ -24,7 +24,7 @@ import pytest
 
 import railss
 from railss.errors import InputError
-from railss.track import as_speeds, check_speed
+from railss.track.spectra import as_speeds, check_speed
 
 # the railss under test, also for the child process (whatever the working directory)
 _SOURCE = str(Path(railss.__file__).resolve().parent.parent)

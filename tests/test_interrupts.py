@@ -138,7 +138,7 @@ def test_figures_interrupted(tmp_path, sig, delay):
 @pytest.mark.slow
 @pytest.mark.parametrize(("sig", "delay"), MOMENTS[:3], ids=IDS[:3])
 def test_report_interrupted(tmp_path, sig, delay):
-    from railss.report_html import GENERATOR
+    from railss.report.html import GENERATOR
 
     old = tmp_path / "rep"
     old.mkdir()

@@ -11,23 +11,23 @@ import pytest
 from test_closedloop import _evaluate, dynamic_controller, nmv_at, skyhook
 
 import railss
+from railss.active.closedloop import closed_loop
+from railss.active.loopbatch import loop_covariance_batch, loop_fallback_speeds
+from railss.active.loopcov import actuator_rows, loop_covariances
+from railss.active.loopint import loop_integral, loop_integrals
 from railss.cli.comfort import ACTUATOR_KEYS
 from railss.cli.main import main
-from railss.closedloop import closed_loop
-from railss.comfort_index import PHI_95, comfort
+from railss.covariance.integral import covariance_integral
+from railss.covariance.spectral import spectral_model
 from railss.errors import InputError
-from railss.excitation import estimated_spectrum
-from railss.integral import covariance_integral
-from railss.loopbatch import loop_covariance_batch, loop_fallback_speeds
-from railss.loopcov import actuator_rows, loop_covariances
-from railss.loopint import loop_integral, loop_integrals
-from railss.measured import estimate_track, read_track
-from railss.measured_comfort import measured_comfort
-from railss.params import Vehicle
-from railss.spectral import axle_offsets, spectral_model
-from railss.timedomain import simulate
-from railss.track import OMEGA_C, TRACK_SPECTRA, ore_b176
-from railss.weighting import wab_response
+from railss.ride.comfort_index import PHI_95, comfort
+from railss.ride.measured_comfort import measured_comfort
+from railss.standards.weighting import wab_response
+from railss.timedomain.run import simulate
+from railss.track.excitation import axle_offsets, estimated_spectrum
+from railss.track.measured import estimate_track, read_track
+from railss.track.spectra import OMEGA_C, TRACK_SPECTRA, ore_b176
+from railss.vehicle.params import Vehicle
 
 # eq. (23) with corner wave numbers far from the paper's 0.8246 and 0.0206 rad/m
 OTHER = ore_b176(2.0e-6, 1.3, 0.05, name="other")
@@ -291,7 +291,7 @@ def test_cli_bad_closed_loop_input_exit_2(capsys, tmp_path, extra, fragment):
 
 
 def test_cli_skyhook_sweep_on_fra(capsys, tmp_path):
-    # the sweep's N_MV (railss.studies) and its actuator columns on the sweep's own
+    # the sweep's N_MV (railss.studies.sweep) and its actuator columns on the sweep's own
     # track, each equal to comfort with the same skyhook on that track
     import csv
 

@@ -5,12 +5,12 @@ import pytest
 from conftest import perturbed_vehicle
 from test_closedloop import A_POOR, dynamic_controller, skyhook
 
-from railss.closedloop import closed_loop
-from railss.eom import carbody_shape, model_bending
-from railss.loopbatch import loop_covariance_batch, loop_fallback_speeds
-from railss.loopcov import _SHAPING_GAP, _min_gap, _modal, loop_covariances
-from railss.params import Vehicle
-from railss.track import OMEGA_C, OMEGA_R
+from railss.active.closedloop import closed_loop
+from railss.active.loopbatch import loop_covariance_batch, loop_fallback_speeds
+from railss.active.loopcov import _SHAPING_GAP, _min_gap, _modal, loop_covariances
+from railss.model.eom import carbody_shape, model_bending
+from railss.track.spectra import OMEGA_C, OMEGA_R
+from railss.vehicle.params import Vehicle
 
 
 def _crossing_speeds(cl) -> np.ndarray:
@@ -44,7 +44,7 @@ def test_batched_loop_covariance_agrees_with_one_speed_path(vehicle, kind, model
     cl = closed_loop(vehicle, model, K)
     V = _speeds(cl) / 3.6
     acc, aux = loop_covariance_batch(cl, V, A_POOR)
-    # the one-speed route (railss.loopcov): residues of every pole, the shaping filter's
+    # the one-speed route (railss.active.loopcov): residues of every pole, the shaping filter's
     # included, summed pair by pair; no speed-independent table, no real arithmetic
     one = [loop_covariances(cl, float(v), A_POOR) for v in V]
     phi = carbody_shape(vehicle, np.linspace(0, vehicle.L, 7), model_bending(model, vehicle))

@@ -1,4 +1,5 @@
-"""Tests of railss.measured (track files, Welch estimate, eq. (23) fit) and ``railss track``."""
+"""Tests of railss.track.measured (track files, Welch estimate, eq. (23) fit) and ``railss
+track``."""
 
 from __future__ import annotations
 
@@ -13,11 +14,12 @@ import pytest
 from scipy.signal import lfilter
 from scipy.special import polygamma
 
-from railss import measured, track
 from railss.cli.main import main
 from railss.errors import InputError
-from railss.measured import MeasuredTrack, estimate_track, fit_ore_b176, read_track, welch_psd
-from railss.trackgen import random_profile
+from railss.track import measured
+from railss.track import spectra as track
+from railss.track.measured import MeasuredTrack, estimate_track, fit_ore_b176, read_track, welch_psd
+from railss.track.sampled import random_profile
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "measured_track.csv"
 A_POOR = 1.080e-6  # paper, section 3.1
@@ -257,7 +259,7 @@ def test_plot():
 
 
 def test_no_matplotlib_on_import():
-    code = "import railss.measured, railss.cli.track, sys; print('matplotlib' in sys.modules)"
+    code = "import railss.track.measured, railss.cli.track, sys; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from railss.modal import modal_analysis
-from railss.params import Vehicle
+from railss.model.modal import modal_analysis
+from railss.vehicle.params import Vehicle
 
 
 def test_flexible_table1_frequencies_and_labels():
@@ -48,8 +48,8 @@ def test_rigid_model():
 
 
 def test_overdamped_dof_is_paired():
-    from railss.eom import antisymmetric_model, symmetric_model
-    from railss.statespace import first_order
+    from railss.model.eom import antisymmetric_model, symmetric_model
+    from railss.model.statespace import first_order
 
     v = Vehicle().replace(c_xc=2e5)
     res = modal_analysis(v, "flexible")
@@ -106,7 +106,7 @@ def test_unresolvable_eigenvalues_are_an_input_error():
 def test_undamped_vehicle_has_zero_damping_and_the_undamped_frequencies():
     import scipy.linalg
 
-    from railss.eom import physical_model
+    from railss.model.eom import physical_model
 
     v = Vehicle(c_zc=0.0, c_zb=0.0, c_xc=0.0, c_thc=0.0, zeta_s=0.0)
     res = modal_analysis(v, "flexible")

@@ -6,14 +6,14 @@ import json
 import numpy as np
 import pytest
 
-from railss.carbody import carbody_symmetries, mode_shapes, write_modal_file
 from railss.cli.main import main
-from railss.comfort_index import comfort
-from railss.eom import antisymmetric_model, model_bending, physical_model, symmetric_model
 from railss.errors import InputError
-from railss.modal import modal_analysis
-from railss.modaldata import BeamCarbody, CarbodyMode, ModalCarbody, read_modal_file
-from railss.params import Vehicle
+from railss.model.eom import antisymmetric_model, model_bending, physical_model, symmetric_model
+from railss.model.modal import modal_analysis
+from railss.ride.comfort_index import comfort
+from railss.vehicle.carbody import carbody_symmetries, mode_shapes, write_modal_file
+from railss.vehicle.modaldata import BeamCarbody, CarbodyMode, ModalCarbody, read_modal_file
+from railss.vehicle.params import Vehicle
 
 
 def run(capsys, *argv):
@@ -314,8 +314,8 @@ def test_params_shows_the_carbody(capsys, tmp_path):
 def test_studies_and_profiles_honour_the_vehicles_carbody():
     # a sweep over a vehicle with modal data gives what comfort() and comfort_profile() give
     # for that vehicle (the rule lives in model_bending and carbody_shape, not in the study)
-    from railss.comfort_index import comfort_profile
-    from railss.studies import sweep
+    from railss.ride.comfort_index import comfort_profile
+    from railss.studies.sweep import sweep
 
     beam = Vehicle(carbody=BeamCarbody(4))
     x = np.linspace(0.0, beam.L, 201)

@@ -1,4 +1,4 @@
-"""Where railss writes: the rules of railss.output, and every writer following them.
+"""Where railss writes: the rules of railss.io.output, and every writer following them.
 
 Each case builds the hostile target itself (a device, a FIFO, a symbolic link,
 an over-long name, a full file system) and checks the contract: an
@@ -20,7 +20,7 @@ import pytest
 
 from railss.cli.main import main
 from railss.errors import InputError
-from railss.output import (
+from railss.io.output import (
     OutputPathError,
     atomic_dir,
     check_dir_target,
@@ -258,8 +258,8 @@ def test_every_writer_refuses_hostile_targets(writer, tmp_path, monkeypatch, cap
 
 
 def test_paramfile_write_refuses_a_link(tmp_path):
-    from railss.paramfile import write_vehicle
-    from railss.params import Vehicle
+    from railss.vehicle.paramfile import write_vehicle
+    from railss.vehicle.params import Vehicle
 
     (tmp_path / "v.toml").symlink_to("elsewhere.toml")
     with pytest.raises(InputError, match=r"path = .*symbolic link"):
@@ -350,7 +350,7 @@ def test_a_signal_while_the_temporary_is_created_leaves_nothing(tmp_path, monkey
     import tempfile
     import threading
 
-    from railss.output import atomic_dir, atomic_path
+    from railss.io.output import atomic_dir, atomic_path
 
     real = getattr(tempfile, make)
 

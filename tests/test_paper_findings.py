@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railss.studies import sweep
+from railss.studies.sweep import sweep
 
 POINTS = ("front", "centre", "rear")
 SPEEDS = np.arange(5.0, 301.0, 5.0)  # Fig. 2's range, "speeds of up to 300 km/h"

@@ -5,8 +5,8 @@ import os
 import pytest
 
 from railss.errors import InputError, ParameterError, ParameterFileError
-from railss.paramfile import apply_settings, read_values, read_vehicle, write_vehicle
-from railss.params import Vehicle
+from railss.vehicle.paramfile import apply_settings, read_values, read_vehicle, write_vehicle
+from railss.vehicle.params import Vehicle
 
 
 def test_missing_keys_take_table1(tmp_path):

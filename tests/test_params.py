@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from railss.errors import ParameterError
-from railss.params import KNOBS, PARAMETER_NAMES, Vehicle, parameter_doc
+from railss.vehicle.params import KNOBS, PARAMETER_NAMES, Vehicle, parameter_doc
 
 
 def test_public_names_are_the_contract():
@@ -141,12 +141,12 @@ def test_numpy_scalars_and_overflow():
 
 
 def test_every_entry_point_checks_its_vehicle_argument():
-    from railss.comfort_index import comfort
     from railss.errors import InputError
-    from railss.frequency import acceleration_response
-    from railss.modal import modal_analysis
-    from railss.statespace import vehicle_system
-    from railss.timedomain import simulate
+    from railss.model.modal import modal_analysis
+    from railss.model.statespace import vehicle_system
+    from railss.ride.comfort_index import comfort
+    from railss.ride.frequency import acceleration_response
+    from railss.timedomain.run import simulate
 
     for call in (comfort, modal_analysis, vehicle_system, acceleration_response, simulate):
         with pytest.raises(InputError, match=r"vehicle = 'x': must be a railss\.Vehicle"):
@@ -154,7 +154,7 @@ def test_every_entry_point_checks_its_vehicle_argument():
 
 
 def test_model_error_of_fig3():
-    from railss.comfort_index import comfort, model_error
+    from railss.ride.comfort_index import comfort, model_error
 
     # (N_flexible - N_rigid) / N_flexible, Fig. 3; at the centre, 250 km/h: about 55 %
     r = comfort(speeds_kmh=250, models="both", at=["centre"])
@@ -165,7 +165,7 @@ def test_model_error_of_fig3():
 
 # ----------------------------------------------------------- physical range
 def test_range_is_a_factor_either_side_of_table1():
-    from railss.params import RANGE_FACTOR, parameter_range
+    from railss.vehicle.params import RANGE_FACTOR, parameter_range
 
     table1 = Vehicle()
     assert RANGE_FACTOR == 100.0
@@ -197,7 +197,7 @@ def test_a_knob_out_of_range_is_named():
 
 def _box_vehicles(n, seed):
     """Vehicles with every parameter at a corner of its range (or inside it)."""
-    from railss.params import RANGE_FACTOR, parameter_range
+    from railss.vehicle.params import RANGE_FACTOR, parameter_range
 
     rng = np.random.default_rng(seed)
     out = []
@@ -221,7 +221,7 @@ def test_every_vehicle_in_range_has_finite_derived_values_and_modes():
     # and the eigenproblem either gives finite modes or an InputError naming the
     # vehicle, never a warning (pytest turns warnings into errors) or a nan
     from railss.errors import InputError
-    from railss.modal import modal_analysis
+    from railss.model.modal import modal_analysis
 
     refused = []
     for v in _box_vehicles(150, seed=10):
@@ -244,7 +244,7 @@ def test_as_real_takes_every_real_scalar():
     from decimal import Decimal
     from fractions import Fraction
 
-    from railss.params import as_real
+    from railss.vehicle.params import as_real
 
     for value in (250, 250.0, np.float32(250), np.int64(250), np.array(250.0),
                   np.array(250, dtype=np.int16), Decimal("250"), Fraction(500, 2)):  # fmt: skip
@@ -262,8 +262,8 @@ def test_as_real_takes_every_real_scalar():
 
 def test_the_carbody_travels_with_the_vehicle():
     from railss.errors import InputError
-    from railss.modaldata import BeamCarbody, CarbodyMode, ModalCarbody
-    from railss.params import PARAMETER_NAMES
+    from railss.vehicle.modaldata import BeamCarbody, CarbodyMode, ModalCarbody
+    from railss.vehicle.params import PARAMETER_NAMES
 
     assert "carbody" not in PARAMETER_NAMES
     v = Vehicle()

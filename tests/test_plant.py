@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from railss.active import (
+from railss.active.plant import (
     PIVOT_SIGNALS,
     actuated_model,
     actuated_pm_models,
@@ -15,12 +15,12 @@ from railss.active import (
     plant_matrices,
     pm_force_modes,
 )
-from railss.comfort_index import carbody_covariance, n_mv
-from railss.eom import carbody_points, carbody_shape, pm_transform
+from railss.design.pade import design_plant, design_plant_matrices, pade_n_mv
 from railss.errors import InputError
-from railss.pade import design_plant, design_plant_matrices, pade_n_mv
-from railss.params import Vehicle
-from railss.weighting import wab_response
+from railss.model.eom import carbody_points, carbody_shape, pm_transform
+from railss.ride.comfort_index import carbody_covariance, n_mv
+from railss.standards.weighting import wab_response
+from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle, ss_response
 
 OMEGA = np.array([0.3, 2 * np.pi * 1.2, 2 * np.pi * 8.0, 2 * np.pi * 22.0, 300.0])

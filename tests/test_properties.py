@@ -63,7 +63,7 @@ import scipy.signal  # noqa: E402, F401
 import railss  # noqa: E402
 from railss.cli.main import build_parser, main  # noqa: E402
 from railss.errors import RailssError  # noqa: E402
-from railss.params import KNOBS, PARAMETER_NAMES, Vehicle  # noqa: E402
+from railss.vehicle.params import KNOBS, PARAMETER_NAMES, Vehicle  # noqa: E402
 
 CI = os.environ.get("CI", "").lower() == "true"
 BUDGET = {"cli": 100, "api": 60, "vehicle": 20} if CI else {"cli": 400, "api": 200, "vehicle": 60}
@@ -109,7 +109,7 @@ MINE = {
     "figures",
     "report",
     "modes",
-}  # commands whose option names railss.output et al. fix
+}  # commands whose option names railss.io.output et al. fix
 INPUT_OPTIONS = {"--params"}
 # Not drawn: --workers/--scheduler start or contact a Dask cluster (processes, network);
 # their errors are tested in test_engine.py.
@@ -182,7 +182,7 @@ def command_lines(draw) -> list[str]:
     argv = [name]
     for action in [*required, *chosen]:
         argv += [draw(st.sampled_from(action.option_strings)), *draw(_values(action))]
-    for _ in POSITIONALS[name]:  # input files, read by railss.inputfile
+    for _ in POSITIONALS[name]:  # input files, read by railss.io.inputfile
         if draw(st.integers(0, 5)):  # now and then left out: a usage error
             argv += draw(st.lists(st.sampled_from(INPUT_PATHS), min_size=1, max_size=1))
     return argv
@@ -309,7 +309,7 @@ def _outputs(argv: list[str]) -> set[str]:
     return given_
 
 
-# Failures rooted in modules that railss.output does not reach; each has an xfail test below
+# Failures rooted in modules that railss.io.output does not reach; each has an xfail test below
 # (or in test_outputs.py) naming the file to fix.  A matching case is counted, not judged.
 def known_failure(argv: list[str], code, err: str, caught: list[str], broken: str) -> str | None:
     text = " ".join(argv)
@@ -439,9 +439,9 @@ HOSTILE_OBJECTS = [
 
 
 def _api_calls():
-    from railss.comfort_index import comfort, comfort_profile
-    from railss.modal import modal_analysis
-    from railss.track import check_speed, track_constant
+    from railss.model.modal import modal_analysis
+    from railss.ride.comfort_index import comfort, comfort_profile
+    from railss.track.spectra import check_speed, track_constant
 
     return {
         "comfort(speeds_kmh=V)": lambda v: comfort(None, v),
@@ -611,7 +611,7 @@ def test_params_json_is_strict_json(capsys, tmp_path, monkeypatch):
 
 
 def test_comfort_at_a_crawl_is_silent():
-    from railss.comfort_index import comfort
+    from railss.ride.comfort_index import comfort
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -621,8 +621,8 @@ def test_comfort_at_a_crawl_is_silent():
 
 @pytest.mark.parametrize("call", ["comfort", "modal_analysis"])
 def test_a_model_that_is_not_a_name(call):
-    from railss.comfort_index import comfort
-    from railss.modal import modal_analysis
+    from railss.model.modal import modal_analysis
+    from railss.ride.comfort_index import comfort
 
     run = {
         "comfort": lambda: comfort(None, 250.0, models=0),
@@ -665,7 +665,7 @@ def test_too_many_workers_are_refused_before_any_start():
 
 
 def test_simulation_steps_are_refused_before_they_are_allocated(tmp_path):
-    # the estimate of railss.timedomain (duration x sample rate) holds under a 2 GB limit
+    # the estimate of railss.timedomain.run (duration x sample rate) holds under a 2 GB limit
     done = _limited(["simulate", "--speed", "100", "--duration", "1e6"], tmp_path)
     assert done.returncode == 2
     assert done.stderr.startswith("railss: error: --duration = ")

@@ -1,4 +1,4 @@
-"""Tests of railss.report and ``railss report``: files, numbers, all-or-nothing writing."""
+"""Tests of railss.report.build and ``railss report``: files, numbers, all-or-nothing writing."""
 
 from __future__ import annotations
 
@@ -13,13 +13,13 @@ import pytest
 
 matplotlib.use("Agg")
 
-from railss import report as rp
-from railss.bands import band_breakdown
 from railss.cli.main import main
-from railss.comfort_index import comfort, comfort_profile, model_error
 from railss.errors import InputError
-from railss.modal import modal_analysis
-from railss.params import PARAMETER_NAMES, Vehicle
+from railss.model.modal import modal_analysis
+from railss.report import build as rp
+from railss.ride.bands import band_breakdown
+from railss.ride.comfort_index import comfort, comfort_profile, model_error
+from railss.vehicle.params import PARAMETER_NAMES, Vehicle
 
 SPEED = 250.0
 VEHICLE = Vehicle().replace(EI=2.5e9)  # not Table 1, so a mix-up with defaults shows
@@ -286,7 +286,7 @@ def test_speeds_equal_to_six_digits_get_their_own_figures(tmp_path, monkeypatch)
 
 
 def test_atomic_dir_names_its_option_and_replaces_only_what_it_may(tmp_path):
-    from railss.output import atomic_dir
+    from railss.io.output import atomic_dir
 
     target = tmp_path / "out"
     with atomic_dir(target, option="--dir") as tmp:

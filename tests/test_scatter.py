@@ -1,4 +1,4 @@
-"""Tests of railss.scatter: the predicted scatter of a finite-record mean square."""
+"""Tests of railss.timedomain.scatter: the predicted scatter of a finite-record mean square."""
 
 from __future__ import annotations
 
@@ -7,12 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from railss.comfort_index import PHI_95, comfort
-from railss.eom import carbody_shape
-from railss.params import Vehicle
-from railss.scatter import predicted_scatter
-from railss.spectral import axle_offsets, spectral_model
-from railss.track import temporal_psd
+from railss.covariance.spectral import spectral_model
+from railss.model.eom import carbody_shape
+from railss.ride.comfort_index import PHI_95, comfort
+from railss.timedomain.scatter import predicted_scatter
+from railss.track.excitation import axle_offsets
+from railss.track.spectra import temporal_psd
+from railss.vehicle.params import Vehicle
 
 A_POOR = 1.080e-6  # paper, section 3.1
 

@@ -1,4 +1,4 @@
-"""Tests of railss.timedomain: the time-domain run, N_MV from the record, results and CLI."""
+"""Tests of railss.timedomain.run: the time-domain run, N_MV from the record, results and CLI."""
 
 from __future__ import annotations
 
@@ -17,13 +17,12 @@ import numpy as np
 import pytest
 
 from railss.cli.main import main
-from railss.comfort_index import PHI_95, carbody_covariance, comfort
-from railss.eom import carbody_shape
+from railss.covariance.spectral import spectral_model
 from railss.errors import InputError
-from railss.params import Vehicle
-from railss.scatter import predicted_scatter
-from railss.spectral import spectral_model
-from railss.timedomain import (
+from railss.model.eom import carbody_shape
+from railss.ride.comfort_index import PHI_95, carbody_covariance, comfort
+from railss.standards.weighting import wab_abcd
+from railss.timedomain.run import (
     CC_LIMITS,
     MAX_STEPS,
     RMS_WINDOW,
@@ -33,8 +32,9 @@ from railss.timedomain import (
     vibration_dose,
     window_rms,
 )
-from railss.track import OMEGA_C, OMEGA_R
-from railss.weighting import wab_abcd
+from railss.timedomain.scatter import predicted_scatter
+from railss.track.spectra import OMEGA_C, OMEGA_R
+from railss.vehicle.params import Vehicle
 
 A_POOR = 1.080e-6  # paper, section 3.1
 KAPPA = math.sqrt(A_POOR) * OMEGA_C / (OMEGA_C - OMEGA_R)
@@ -122,7 +122,7 @@ def test_mean_over_seeds_consistent_with_spectral():
 
 
 def test_vdv_within_its_sampling_error(run600):
-    # Expected VDV (railss.indices.vdv): E[∫ a⁴ dt] = 3 T σ⁴ for a Gaussian record, σ the
+    # Expected VDV (railss.standards.indices.vdv): E[∫ a⁴ dt] = 3 T σ⁴ for a Gaussian record, σ the
     # Wk r.m.s. of eq. (29) (here by hand from carbody_covariance).  Its sampling error:
     # for a standard bivariate normal Cov(x⁴, y⁴) = 72 ρ² + 24 ρ⁴ (Isserlis), so
     # Var(∫ a⁴ dt) ≈ T σ⁸ ∫ (72 ρ² + 24 ρ⁴) dτ, and with 0 <= ρ⁴ <= ρ² and
@@ -214,7 +214,7 @@ def test_bad_input(kwargs, name):
 
 
 def test_no_points_is_an_error():
-    # an empty list of points would give an empty result; railss.eom.carbody_points
+    # an empty list of points would give an empty result; railss.model.eom.carbody_points
     # or simulate() itself must refuse it
     with pytest.raises(InputError):
         simulate(Vehicle(), 200, duration=30.0, at=[])
@@ -409,7 +409,7 @@ def test_running_rms_panel_draws_whole_windows(short_run):
 
 
 def test_failed_save_leaves_the_previous_file(capsys, tmp_path, monkeypatch):
-    # the CLI writes the figure through railss.output.save_figure: whole or not at all
+    # the CLI writes the figure through railss.io.output.save_figure: whole or not at all
     from matplotlib.figure import Figure
 
     path = tmp_path / "run.png"
@@ -457,7 +457,7 @@ def test_cli_plot_path_checked_before_the_run(capsys, tmp_path, no_run, name):
 
 def test_cli_unwritable_plot_directory(capsys, tmp_path, no_run, monkeypatch):
     # (running as root, a read-only directory stays writable, so os.access is stubbed)
-    import railss.output as output
+    import railss.io.output as output
 
     monkeypatch.setattr(output.os, "access", lambda *a, **k: False)
     code, out, err = _cli(capsys, "--speed", "200", "--plot", str(tmp_path / "run.png"))
@@ -561,9 +561,9 @@ def test_cli_save_path_checked_before_the_run(capsys, tmp_path, no_run, name):
 
 
 def test_cli_save_unwritable_directory(capsys, tmp_path, no_run, monkeypatch):
-    import railss.output
+    import railss.io.output
 
-    monkeypatch.setattr(railss.output.os, "access", lambda *a, **k: False)
+    monkeypatch.setattr(railss.io.output.os, "access", lambda *a, **k: False)
     code, out, err = _cli(capsys, "--speed", "200", "--save", str(tmp_path / "run.npz"))
     assert (code, out, err.count("\n")) == (2, "", 1)
     assert err.startswith("railss: error: --save")

@@ -1,4 +1,5 @@
-"""Tests of railss.actuator_records: the actuators' force and stroke records of a closed-loop run.
+"""Tests of railss.timedomain.actuator_records: the actuators' force and stroke records of a
+closed-loop run.
 
 The long 600-s runs (record r.m.s. within the predicted scatter of the exact
 values) are in tests/test_closedloop.py, next to the N_MV check of the same runs.
@@ -14,16 +15,16 @@ import numpy as np
 import pytest
 from test_closedloop import dynamic_controller, skyhook
 
-from railss.active import plant
-from railss.actuator_records import ACTUATOR_KEYS, STROKES, _delayed, actuator_scatter
+from railss.active.closedloop import closed_loop
+from railss.active.plant import plant
 from railss.cli.main import main
-from railss.closedloop import closed_loop
 from railss.errors import InputError
-from railss.params import Vehicle
-from railss.scatter import grid_squared_integral
-from railss.spectral import axle_offsets
-from railss.timedomain import simulate
-from railss.trackgen import check_seed, run_inputs, run_track
+from railss.timedomain.actuator_records import ACTUATOR_KEYS, STROKES, _delayed, actuator_scatter
+from railss.timedomain.run import simulate
+from railss.timedomain.scatter import grid_squared_integral
+from railss.track.excitation import axle_offsets
+from railss.track.sampled import check_seed, run_inputs, run_track
+from railss.vehicle.params import Vehicle
 
 SEED, DURATION, SPEED = 5, 25.0, 160.0
 
@@ -36,7 +37,7 @@ def strictly_proper(K: ct.StateSpace) -> ct.StateSpace:
 def python_control_loop(run, K, actuators_x=()):
     """The same run by an independent route: plant and K closed by ct.interconnect.
 
-    The plant is railss.active.plant (inputs eta, eta_dot, forces); the loop is
+    The plant is railss.active.plant.plant (inputs eta, eta_dot, forces); the loop is
     closed by python-control's own interconnect, shifted to displacement inputs
     (x~ = x - B_eta' eta, exact for a piecewise-linear eta) and integrated by
     ct.forced_response (linear interpolation between samples, matrix

@@ -10,17 +10,17 @@ sweep prepared vehicle by vehicle.
 import numpy as np
 import pytest
 
-from railss.assembly import geometry_units, suspension_values
-from railss.batched import covariance_batch
-from railss.carbody import mode_shapes
-from railss.eom import physical_model
+from railss.covariance.batched import covariance_batch
+from railss.covariance.spectral import SpectralModel, spectral_model
+from railss.covariance.stacked import stack_covariances, stack_prepare
 from railss.errors import InputError
-from railss.modaldata import BeamCarbody, CarbodyMode, ModalCarbody
-from railss.params import Vehicle
-from railss.poles import split_blocks, stack_poles
-from railss.spectral import SpectralModel, spectral_model
-from railss.stacked import stack_covariances, stack_prepare
-from railss.studies import sweep
+from railss.model.assembly import geometry_units, suspension_values
+from railss.model.eom import physical_model
+from railss.model.poles import split_blocks, stack_poles
+from railss.studies.sweep import sweep
+from railss.vehicle.carbody import mode_shapes
+from railss.vehicle.modaldata import BeamCarbody, CarbodyMode, ModalCarbody
+from railss.vehicle.params import Vehicle
 
 A = 1.08e-6  # Table 1's track constant, rad·m
 
@@ -152,8 +152,8 @@ def test_stacked_route_leaves_unstable_vehicles_to_the_one_vehicle_path():
 
 
 def test_sweep_through_the_stacked_route_equals_vehicle_by_vehicle(monkeypatch):
-    import railss.stacked as stacked
-    import railss.studies as studies
+    import railss.covariance.stacked as stacked
+    import railss.studies.sweep as studies
 
     axes = {"EI": np.linspace(1.5e9, 9.5e9, 7), "k_zc": [0.45e6, 0.6e6]}
     speeds = [80.0, 200.0]

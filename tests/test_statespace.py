@@ -4,9 +4,9 @@ import control as ct
 import numpy as np
 import pytest
 
-from railss.eom import antisymmetric_model, carbody_shape, physical_model, symmetric_model
-from railss.params import Vehicle
-from railss.statespace import first_order, pm_systems, vehicle_system
+from railss.model.eom import antisymmetric_model, carbody_shape, physical_model, symmetric_model
+from railss.model.statespace import first_order, pm_systems, vehicle_system
+from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle, ss_response
 
 OMEGA = np.array([0.3, 2 * np.pi * 1.2, 2 * np.pi * 8.0, 2 * np.pi * 22.0, 300.0])
@@ -77,7 +77,7 @@ def test_interconnect_by_name():
 
 
 def test_first_order_force_columns():
-    from railss.active import actuated_model
+    from railss.active.plant import actuated_model
 
     eom = actuated_model(Vehicle(), actuators_x=[5.0])
     A, B = first_order(eom)

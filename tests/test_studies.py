@@ -1,4 +1,5 @@
-"""Sweeps, grids, exports, failed cases and parallel execution (railss.studies, railss.cases)."""
+"""Sweeps, grids, exports, failed cases and parallel execution (railss.studies.sweep,
+railss.studies.cases)."""
 
 from __future__ import annotations
 
@@ -18,16 +19,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from railss import studies
-from railss.cases import SWEEPABLE, CaseTable, make_cases
 from railss.cli.common import parse_range, parse_values
 from railss.cli.main import main
-from railss.comfort_index import comfort, comfort_profile
 from railss.engine import Engine, require_dask
 from railss.errors import InputError
-from railss.output import write_atomic
-from railss.params import Vehicle
-from railss.studies import Study, sweep
+from railss.io.output import write_atomic
+from railss.ride.comfort_index import comfort, comfort_profile
+from railss.studies import sweep as studies
+from railss.studies.cases import SWEEPABLE, CaseTable, make_cases
+from railss.studies.sweep import Study, sweep
+from railss.vehicle.params import Vehicle
 
 # Table-1 values at 250 km/h, poor track (A = 1.080e-6), from the comfort-index
 # issue (the covariance method, checked there against the direct integral).
@@ -219,7 +220,7 @@ def test_write_atomic_leaves_old_file_on_failure(tmp_path, monkeypatch):
     def broken(src, dst):
         raise OSError("disk full")
 
-    monkeypatch.setattr("railss.output.os.replace", broken)
+    monkeypatch.setattr("railss.io.output.os.replace", broken)
     with pytest.raises(OSError, match="disk full"):
         write_atomic(path, "new\n")
     assert path.read_text() == "old\n"
@@ -413,7 +414,7 @@ def test_cli_sweep_csv_unwritable_locations(tmp_path, monkeypatch, capsys):
     assert main(["sweep", "--speed", "100", "--csv", str(afile / "x.csv")]) == 2
     _one_line_exit_2(capsys, "--csv", "cannot be written")
     # a directory that refuses the file only when it is written (as /proc does)
-    import railss.output as output
+    import railss.io.output as output
 
     def refuse(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
@@ -434,7 +435,7 @@ def test_empty_point_lists_are_input_errors(capsys):
 
 
 def test_cli_sweep_x_beyond_L_is_refused_before_running(monkeypatch, capsys):
-    import railss.studies as studies
+    import railss.studies.sweep as studies
 
     monkeypatch.setattr(studies, "_run_chunk", lambda *a, **k: pytest.fail("a case ran"))
     # Table 1: L = 26.4 m (brief), so x = 100 m is off the carbody
@@ -493,8 +494,8 @@ def test_cli_negative_values_and_ranges(option, raw, values, capsys):
 
 
 def test_non_finite_results_are_failed_cases_without_warnings(monkeypatch):
-    import railss.stacked as stacked
-    import railss.studies as studies
+    import railss.covariance.stacked as stacked
+    import railss.studies.sweep as studies
 
     def degenerate(real):
         def patched(sm, V, *args):
@@ -679,7 +680,7 @@ def test_a_knob_and_its_damper_cannot_be_swept_together(knob, damper):
     # issue 10: sweeping zeta_c = 0.2 and c_zc = 1000 gave the zeta_c value in a row that
     # claimed c_zc = 1000; a parameter file with both is refused, and so is such a grid
     from railss.errors import InputError
-    from railss.studies import sweep
+    from railss.studies.sweep import sweep
 
     with pytest.raises(InputError, match=f"cannot be swept with {knob}"):
         sweep(

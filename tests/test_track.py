@@ -1,4 +1,4 @@
-"""Tests of railss.track (track irregularities, eqs. 23-25)."""
+"""Tests of railss.track.spectra (track irregularities, eqs. 23-25)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.linalg import solve_continuous_lyapunov
 
-from railss import track
 from railss.errors import InputError
+from railss.track import spectra as track
 
 A_POOR = 1.080e-6  # paper, section 3.1
 SPEEDS = [10 / 3.6, 100 / 3.6, 200 / 3.6, 250 / 3.6, 350 / 3.6]

@@ -1,6 +1,6 @@
 """Tests of the tracks wired into the numerics: named spectra, fitted spectra, measured tracks.
 
-railss.excitation (shaping factor, temporal density, the estimate as a
+railss.track.excitation (shaping factor, temporal density, the estimate as a
 spectrum), the covariance route for any eq. (23) spectrum, the integral
 route for the FRA spectra and a Welch estimate, the sampler for any eq. (23)
 spectrum, a measured profile under the axles, and the CLI's --track NAME and
@@ -16,33 +16,33 @@ import pickle
 import numpy as np
 import pytest
 
-from railss.batched import covariance_batch, fallback_speeds
 from railss.cli.main import main
-from railss.comfort_index import comfort, comfort_profile
-from railss.eom import carbody_shape
-from railss.errors import InputError
-from railss.excitation import (
-    estimated_spectrum,
-    shaping_factor,
-    shaping_matrices,
-    temporal_density,
-)
-from railss.integral import covariance_integral
-from railss.measured import MeasuredTrack, estimate_track
-from railss.measured_comfort import measured_comfort
-from railss.params import Vehicle
-from railss.scatter import predicted_scatter
-from railss.spectral import (
+from railss.covariance.batched import covariance_batch, fallback_speeds
+from railss.covariance.integral import covariance_integral
+from railss.covariance.spectral import (
     _GAP,
     _min_gap,
     covariance_lyapunov,
     covariance_residue,
     spectral_model,
 )
-from railss.studies import sweep
-from railss.timedomain import simulate
-from railss.track import TRACK_SPECTRA, ore_b176, shaping_abcd, temporal_psd, track_spectrum
-from railss.trackgen import measured_axle_inputs, random_profile, sample_profile
+from railss.errors import InputError
+from railss.model.eom import carbody_shape
+from railss.ride.comfort_index import comfort, comfort_profile
+from railss.ride.measured_comfort import measured_comfort
+from railss.studies.sweep import sweep
+from railss.timedomain.run import simulate
+from railss.timedomain.scatter import predicted_scatter
+from railss.track.excitation import (
+    estimated_spectrum,
+    shaping_factor,
+    shaping_matrices,
+    temporal_density,
+)
+from railss.track.measured import MeasuredTrack, estimate_track
+from railss.track.sampled import measured_axle_inputs, random_profile, sample_profile
+from railss.track.spectra import TRACK_SPECTRA, ore_b176, shaping_abcd, temporal_psd, track_spectrum
+from railss.vehicle.params import Vehicle
 
 A_POOR = 1.080e-6  # paper, section 3.1
 # an eq. (23) spectrum with corners far from the paper's (a fitted track could be so)
@@ -160,7 +160,7 @@ def test_coinciding_corners_take_lyapunov():
 # ------------------------------------------------------------------ FRA: the integral
 def _quadrature(sm, phi, V, spec):
     """(1/π) ∫ G |Wab H e^{iωτ}|² dω over the band by the residue-form G (another route)."""
-    from railss.spectral import axle_offsets
+    from railss.track.excitation import axle_offsets
 
     lo, hi = V * np.array(spec.band)
     w = np.geomspace(lo, hi, 400_001)
@@ -316,7 +316,7 @@ def test_cli_comfort_track_file(poor_file, capsys):
     direct = measured_comfort(poor_file, Vehicle(), 250.0)
     assert [r["N_MV_estimate"] for r in rows] == [r.N_MV for r in direct.from_estimate.rows]
     assert [r["N_MV_fitted"] for r in rows] == [r.N_MV for r in direct.from_fit.rows]
-    # (a) of the round trip: A back within 3 of its stated errors (railss.measured)
+    # (a) of the round trip: A back within 3 of its stated errors (railss.track.measured)
     est = direct.estimate
     assert abs(math.log(out["track"]["fit"]["A"] / A_POOR)) < 3 * est.stderr["A"]
     assert main(["comfort", "--speed", "250", "--track-file", str(poor_file)]) == 0
@@ -379,7 +379,7 @@ def test_round_trip_simulate_over_the_file(poor_file):
     # simulate over the profile the exact sampler made for the poor track; its
     # N_MV_time must match the poor track's spectral N_MV (eq. 29) within the
     # Monte Carlo bound of tests/test_simulate.py: 4 predicted standard
-    # deviations of the estimate (railss.scatter.predicted_scatter)
+    # deviations of the estimate (railss.timedomain.scatter.predicted_scatter)
     ref = comfort(Vehicle(), 200.0)
     sm = spectral_model(Vehicle(), "flexible")
     phi = carbody_shape(Vehicle(), [r.x_m for r in ref.rows], 2)
@@ -409,17 +409,17 @@ def test_cli_simulate_track_file(poor_file, capsys):
 
 
 def _read(path):
-    from railss.measured import read_track
+    from railss.track.measured import read_track
 
     return read_track(path)
 
 
 # ------------------------------------------------------------------ spectra of the response
 def test_weighted_spectrum_takes_a_named_track():
-    # railss.spectrum integrates the weighted PSD on fixed Gauss-Legendre panels;
-    # railss.integral adaptively with the direct solve: the same variance for FRA
-    from railss.frequency import track_spectrum as input_spectrum
-    from railss.spectrum import comfort_spectrum
+    # railss.ride.spectrum integrates the weighted PSD on fixed Gauss-Legendre panels;
+    # railss.covariance.integral adaptively with the direct solve: the same variance for FRA
+    from railss.ride.frequency import track_spectrum as input_spectrum
+    from railss.ride.spectrum import comfort_spectrum
 
     cs = comfort_spectrum(Vehicle(), 250.0, track="fra-4")
     ref = comfort(Vehicle(), 250.0, track="fra-4")

@@ -1,4 +1,4 @@
-"""Tests of railss.trackgen: exact samples of the random track of eq. (23)."""
+"""Tests of railss.track.sampled: exact samples of the random track of eq. (23)."""
 
 from __future__ import annotations
 
@@ -10,10 +10,10 @@ import scipy.linalg
 import scipy.signal
 
 from railss.errors import InputError
-from railss.params import Vehicle
-from railss.spectral import axle_offsets
-from railss.track import OMEGA_C, OMEGA_R, irregularity_variance, spatial_psd
-from railss.trackgen import axle_inputs, random_profile, sample_profile
+from railss.track.excitation import axle_offsets
+from railss.track.sampled import axle_inputs, random_profile, sample_profile
+from railss.track.spectra import OMEGA_C, OMEGA_R, irregularity_variance, spatial_psd
+from railss.vehicle.params import Vehicle
 
 A_POOR = 1.080e-6  # paper, section 3.1
 KAPPA = math.sqrt(A_POOR) * OMEGA_C / (OMEGA_C - OMEGA_R)
@@ -34,7 +34,7 @@ def autocorrelation(xi):
 
 # ------------------------------------------------------------------ track
 def test_autocorrelation_helper_matches_variance():
-    # R(0) = σ² (eq. 25 in closed form, railss.track)
+    # R(0) = σ² (eq. 25 in closed form, railss.track.spectra)
     assert autocorrelation(0.0) == pytest.approx(irregularity_variance(A_POOR), rel=1e-13)
 
 

@@ -1,4 +1,4 @@
-"""Tests of railss.weighting (Wa·Wb of eqs. 27-28)."""
+"""Tests of railss.standards.weighting (Wa·Wb of eqs. 27-28)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.linalg import solve_continuous_lyapunov
 
-from railss import weighting as wt
 from railss.errors import InputError
+from railss.standards import weighting as wt
 from railss.standards.iso2631 import ISO2631_WK_Q1
 
 F_TEST = np.logspace(np.log10(0.1), np.log10(400.0), 500)

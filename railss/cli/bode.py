@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from ..errors import InputError
-from ..output import check_figure_path, save_figure
+from ..io.output import check_figure_path, save_figure
 from .common import (
     POINT_OPTIONS,
     add_model_option,
@@ -44,10 +44,10 @@ def run(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..eom import carbody_points, resolve_models
-    from ..frequency import acceleration_response, axle_response
-    from ..modal import modal_analysis
+    from ..model.eom import carbody_points, resolve_models
+    from ..model.modal import modal_analysis
     from ..plots.frequency import bode_figure
+    from ..ride.frequency import acceleration_response, axle_response
 
     out = args.out  # as given: Path() would drop a trailing separator
     check_figure_path(out, "--out")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..comfort_index import comfort
 from ..errors import InputError
-from ..indices import INDICES
+from ..ride.comfort_index import comfort
+from ..standards.indices import INDICES
 from .common import (
     ENGINE_OPTIONS,
     add_engine_options,
@@ -69,8 +69,8 @@ def _run_track_file(args: argparse.Namespace, speeds, at, xs) -> int:
 
     With ``--skyhook`` or ``--controller`` both in closed loop, each with its actuator table.
     """
-    from ..measured import read_track
-    from ..measured_comfort import measured_comfort
+    from ..ride.measured_comfort import measured_comfort
+    from ..track.measured import read_track
 
     vehicle = vehicle_from(args)
     track = read_track(args.track_file, vehicle=vehicle)

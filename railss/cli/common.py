@@ -13,10 +13,7 @@ import numpy as np
 
 from ..engine import Engine
 from ..errors import InputError
-from ..modaldata import MAX_BENDING, BeamCarbody, read_modal_file
-from ..paramfile import merge_settings, read_values, read_vehicle
-from ..params import Vehicle
-from ..track import (
+from ..track.spectra import (
     MAX_SPEED_KMH,
     MIN_SPEED_KMH,
     TRACK_ALIASES,
@@ -25,6 +22,9 @@ from ..track import (
     track_constant,
     track_spectrum,
 )
+from ..vehicle.modaldata import MAX_BENDING, BeamCarbody, read_modal_file
+from ..vehicle.paramfile import merge_settings, read_values, read_vehicle
+from ..vehicle.params import Vehicle
 
 __all__ = [
     "ENGINE_OPTIONS",
@@ -317,7 +317,7 @@ def add_track_options(parser: argparse.ArgumentParser, *, track_file: bool = Fal
     parser : argparse.ArgumentParser
         The command's parser.
     track_file : bool
-        Offer ``--track-file FILE`` (a measured track, :mod:`railss.measured`).
+        Offer ``--track-file FILE`` (a measured track, :mod:`railss.track.measured`).
     """
     group = parser.add_mutually_exclusive_group()
     names = ", ".join([*TRACK_ALIASES, *TRACK_SPECTRA])
@@ -347,7 +347,7 @@ def track_argument(args: argparse.Namespace) -> float | str:
     -------
     float or str
         A of eq. (23), rad·m (the poor track's by default, as a number), or a
-        name of :data:`railss.track.TRACK_SPECTRA` (``poor`` and ``good`` as
+        name of :data:`railss.track.spectra.TRACK_SPECTRA` (``poor`` and ``good`` as
         their A, as before); an InputError named ``--track`` for anything else.
     """
     if args.track_A is not None:
@@ -459,7 +459,7 @@ def speed_arguments(args: argparse.Namespace) -> list[float]:
 
 
 def parse_speed(raw: str) -> float:
-    """A speed in km/h from the command line, checked by :func:`railss.track.check_speed`.
+    """A speed in km/h from the command line, checked by :func:`railss.track.spectra.check_speed`.
 
     Parameters
     ----------

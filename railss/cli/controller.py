@@ -6,7 +6,7 @@ import argparse
 import math
 
 from ..errors import InputError
-from ..params import Vehicle
+from ..vehicle.params import Vehicle
 
 __all__ = ["add_controller_options", "controller_argument", "skyhook_argument"]
 
@@ -71,7 +71,7 @@ def controller_argument(args: argparse.Namespace, vehicle: Vehicle):
     option : str or None
         ``--skyhook`` or ``--controller``: the name a library error takes.
     """
-    from ..controllers import controller_from_file, skyhook
+    from ..active.controllers import controller_from_file, skyhook
 
     if args.skyhook is not None:
         return skyhook(skyhook_argument(args.skyhook)), "--skyhook"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import InputError
-from ..figures import FIGURES, FORMATS, write_figures
+from ..studies.figures import FIGURES, FORMATS, write_figures
 from .common import add_vehicle_options, emit_json, vehicle_from
 
 MAX_DPI = 600

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..params import parameter_doc
+from ..vehicle.params import parameter_doc
 from .common import add_vehicle_options, emit_json, vehicle_from
 
 HELP = "print the vehicle parameters and the derived quantities"

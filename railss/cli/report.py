@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    from ..report import write_report
+    from ..report.build import write_report
 
     speeds = speed_arguments(args) or [250.0]
     option = "--track-A" if args.track_A is not None else "--track"

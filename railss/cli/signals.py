@@ -1,7 +1,7 @@
 """SIGTERM and SIGINT end a ``railss`` run through the same clean-up as Ctrl-C.
 
 Python turns SIGINT into :class:`KeyboardInterrupt`, which unwinds the stack
-so that every ``with`` block of :mod:`railss.output` removes its temporary
+so that every ``with`` block of :mod:`railss.io.output` removes its temporary
 file or directory; SIGTERM would kill the process on the spot and leave them.
 :func:`install` makes SIGTERM raise :class:`Terminated`, a
 :class:`KeyboardInterrupt`, so both take the same path and the command line

@@ -8,14 +8,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..output import (
+from ..io.output import (
     atomic_path,
     check_figure_path,
     check_output_file,
     output_errors,
     save_figure,
 )
-from ..timedomain import DEFAULT_SAMPLE_RATE, MAX_STEPS, simulate
+from ..timedomain.run import DEFAULT_SAMPLE_RATE, MAX_STEPS, simulate
 from .common import (
     add_model_option,
     add_point_options,
@@ -130,7 +130,7 @@ def check_series_path(path: str) -> str:
     ------
     InputError
         Naming ``--save``: an unknown suffix, or a target that
-        :func:`railss.output.check_output_file` refuses (empty, a directory,
+        :func:`railss.io.output.check_output_file` refuses (empty, a directory,
         a device or link, a missing or unwritable folder).
     """
     check_output_file(path, "--save")
@@ -141,7 +141,7 @@ def check_series_path(path: str) -> str:
 
 
 def write_series(result, path: str) -> None:
-    """Write :meth:`railss.timedomain.SimulationResult.series` whole or not at all.
+    """Write :meth:`railss.timedomain.run.SimulationResult.series` whole or not at all.
 
     A ``.csv`` has one header line of column names and one line per sample
     (10 significant digits); a ``.npz`` holds each column as an array under
@@ -183,7 +183,7 @@ def run(args: argparse.Namespace) -> int:
     at, xs = point_arguments(args)
     vehicle = vehicle_from(args)
     if args.track_file is not None:  # the run over the record, no random generation
-        from ..measured import read_track
+        from ..track.measured import read_track
 
         track = read_track(args.track_file, vehicle=vehicle)
     else:

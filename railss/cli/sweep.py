@@ -19,9 +19,9 @@ import re
 import sys
 
 from ..errors import InputError
-from ..indices import INDICES
-from ..output import check_output_file, output_errors, write_atomic
-from ..studies import sweep
+from ..io.output import check_output_file, output_errors, write_atomic
+from ..standards.indices import INDICES
+from ..studies.sweep import sweep
 from .common import (
     ENGINE_OPTIONS,
     add_engine_options,
@@ -173,8 +173,8 @@ def _skyhook_actuators(result, vehicle, track) -> dict:
 
     On the sweep's track (any spectrum), or on each case's A when ``track_A`` is an axis.
     """
-    from ..comfort_index import comfort
-    from ..controllers import skyhook
+    from ..active.controllers import skyhook
+    from ..ride.comfort_index import comfort
 
     failed = {f.case for f in result.failures}
     groups: dict = {}
@@ -211,7 +211,7 @@ def _actuator_csv(result, actuators) -> str:
 
 
 def _plot(result, actuators, path: str) -> None:
-    from ..output import save_figure
+    from ..io.output import save_figure
 
     if actuators is None:
         ax = result.plot()
@@ -241,7 +241,7 @@ def run(args: argparse.Namespace) -> int:
     if args.csv is not None:  # before the sweep: a bad name must not cost the whole run
         check_output_file(args.csv, "--csv")
     if args.plot is not None:
-        from ..output import check_figure_path
+        from ..io.output import check_figure_path
 
         check_figure_path(args.plot, "--plot")
     engine = engine_from(args, progress=(not args.json) and sys.stderr.isatty())

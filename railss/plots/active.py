@@ -12,7 +12,7 @@ def plot_skyhook_sweep(result, forces, ax=None):
 
     Parameters
     ----------
-    result : railss.sweep_result.SweepResult
+    result : railss.studies.result.SweepResult
         A sweep with a ``skyhook`` axis.
     forces : mapping of (int, str) to float
         The r.m.s. force of the busier actuator, N, per (case, model).

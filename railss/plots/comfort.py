@@ -15,7 +15,7 @@ INDEX_LABEL = {
     "iso2631-4": "$a_w$, ISO 2631-4 (Wb) [m/s²]",
     "vdv": "VDV, ISO 2631-1 (Wk) [m/s$^{1.75}$]",
 }
-"""Axis label of each comfort index of :data:`railss.indices.INDICES`."""
+"""Axis label of each comfort index of :data:`railss.standards.indices.INDICES`."""
 
 # ``new_axes`` is re-exported from :mod:`railss.plots.style` for older importers.
 
@@ -26,7 +26,7 @@ def plot_comfort(result, ax=None):
     Parameters
     ----------
     result : ComfortResult
-        From :func:`railss.comfort_index.comfort`.
+        From :func:`railss.ride.comfort_index.comfort`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; a new figure by default.
 
@@ -59,7 +59,7 @@ def plot_profile(profile, ax=None):
     Parameters
     ----------
     profile : ProfileResult
-        From :func:`railss.comfort_index.comfort_profile`.
+        From :func:`railss.ride.comfort_index.comfort_profile`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; a new figure by default.
 
@@ -83,14 +83,14 @@ def plot_indices(result, indices: Sequence[str] = ("nmv", "sperling"), axes=None
 
     One panel per index (rows) and carbody model (columns), one line per
     point; dots in the point's colour mark, at each speed, the point with
-    the largest value of that index (:meth:`railss.comfort_result.ComfortResult.critical`),
+    the largest value of that index (:meth:`railss.ride.comfort_result.ComfortResult.critical`),
     so the panels show where the critical point by Wz differs from the one
     by N_MV.
 
     Parameters
     ----------
     result : ComfortResult
-        From :func:`railss.comfort_index.comfort` with ``index=`` holding
+        From :func:`railss.ride.comfort_index.comfort` with ``index=`` holding
         `indices` (``nmv`` is always there).
     indices : sequence of str
         The indices to draw, one row of panels each.

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from ..bands import resonant_frequencies
 from ..errors import InputError
+from ..ride.bands import resonant_frequencies
 from .style import MODEL_COLOUR, new_axes, point_colour
 
 __all__ = [
@@ -91,9 +91,9 @@ def bode_figure(responses, speed_kmh: float, *, axle_alone=None, modes=None):
     """Bode figure of the carbody acceleration at the points, with the wheelbase filtering.
 
     Solid lines: the responses to the irregularity with the four axles' delays
-    (:func:`railss.frequency.acceleration_response`, eqs. 29-31), one per
+    (:func:`railss.ride.frequency.acceleration_response`, eqs. 29-31), one per
     model.  Dashed: axle 1 alone, without the filtering
-    (:func:`railss.frequency.axle_response`).  Faint vertical lines: the
+    (:func:`railss.ride.frequency.axle_response`).  Faint vertical lines: the
     resonant natural frequencies (ζ < 1/√2).  Nothing is computed here.
 
     Parameters
@@ -138,7 +138,7 @@ def plot_weighting(responses, ax=None):
     ----------
     responses : mapping of str to FrequencyResponseData
         Standard (``en12299``, ``iso2631``) to its
-        :func:`railss.frequency.weighting_response`; solid, then dashed.
+        :func:`railss.ride.frequency.weighting_response`; solid, then dashed.
     ax : matplotlib.axes.Axes, optional
 
     Returns
@@ -164,7 +164,7 @@ def plot_track_spectrum(f_hz, G, speed_kmh: float, ax=None, label=None):
     f_hz : array_like
         Frequencies, Hz.
     G : array_like
-        :func:`railss.frequency.track_spectrum` at `f_hz`, m²/(rad/s).
+        :func:`railss.ride.frequency.track_spectrum` at `f_hz`, m²/(rad/s).
     speed_kmh : float
         Speed of the spectrum, km/h (for the title).
     ax : matplotlib.axes.Axes, optional
@@ -190,7 +190,7 @@ def plot_psd(spectrum, ax=None):
     Parameters
     ----------
     spectrum : ComfortSpectrum
-        From :func:`railss.spectrum.comfort_spectrum`.
+        From :func:`railss.ride.spectrum.comfort_spectrum`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; a new figure by default.
 
@@ -261,7 +261,7 @@ def plot_cumulative(spectrum, ax=None, *, bands=()):
     Parameters
     ----------
     spectrum : ComfortSpectrum
-        From :func:`railss.spectrum.comfort_spectrum`.
+        From :func:`railss.ride.spectrum.comfort_spectrum`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; a new figure by default.
     bands : sequence of Band
@@ -302,7 +302,7 @@ def plot_band_shares(breakdown, ax=None):
     Parameters
     ----------
     breakdown : BandBreakdown
-        From :func:`railss.bands.band_breakdown`.
+        From :func:`railss.ride.bands.band_breakdown`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; a new figure by default.
 
@@ -346,7 +346,7 @@ def bands_figure(breakdown):
     Parameters
     ----------
     breakdown : BandBreakdown
-        From :func:`railss.bands.band_breakdown`.
+        From :func:`railss.ride.bands.band_breakdown`.
 
     Returns
     -------

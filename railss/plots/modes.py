@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from ..eom import carbody_shape
 from ..errors import InputError
+from ..model.eom import carbody_shape
 from .style import MODEL_COLOUR
 
 __all__ = ["plot_mode_shapes"]
@@ -102,7 +102,7 @@ def plot_mode_shapes(result, ax=None, *, modes=None, ncols: int = 2, colour: str
 
     The carbody neutral axis is drawn from the front end (x = 0, left) to the
     rear; the deformed line is ``w(x) = z_c + (L/2 - x) theta_c + Σ X_n T_n``
-    (eq. 1, :func:`railss.eom.carbody_shape`) with the mode's carbody
+    (eq. 1, :func:`railss.model.eom.carbody_shape`) with the mode's carbody
     coordinates.  Each bogie frame is a segment between its axles, displaced
     by ``z_b`` and rotated by ``theta_b`` (eq. 14: the leading end moves by
     ``z_b + a_b theta_b``) and shifted by ``x_b`` (positive rearward).  The

@@ -1,4 +1,5 @@
-"""The drawing of the paper's Figures 2-6 from computed sweeps (see :mod:`railss.figures`)."""
+"""The drawing of the paper's Figures 2-6 from computed sweeps (see
+:mod:`railss.studies.figures`)."""
 
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ def sweep_by_model(result, along: str, title: str):
     Parameters
     ----------
     result : SweepResult
-        From :func:`railss.studies.sweep`, both models.
+        From :func:`railss.studies.sweep.sweep`, both models.
     along : str
         The swept name on the x axis.
     title : str
@@ -49,7 +50,7 @@ def sweep_by_point(result, along: str, quantity: str, title: str):
     Parameters
     ----------
     result : SweepResult
-        From :func:`railss.studies.sweep`, both models.
+        From :func:`railss.studies.sweep.sweep`, both models.
     along : str
         The swept name on the x axis (``EI`` is drawn in 10⁹ N·m²).
     quantity : {'N_MV', 'model_error'}

@@ -6,8 +6,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from ..comfort_index import model_error
-from ..eom import POINT_NAMES
+from ..model.eom import POINT_NAMES
+from ..ride.comfort_index import model_error
 from .comfort import plot_indices
 from .frequency import bands_figure, bode_figure, plot_track_spectrum, plot_weighting
 from .modes import plot_mode_shapes
@@ -21,7 +21,7 @@ def plot_model_error(curve, ax=None):
     """Model error of Fig. 3, ``(N_flexible - N_rigid) / N_flexible`` in %, against speed.
 
     One line per reference point, in the colours of every railss figure (and
-    of Fig. 3 from :func:`railss.figures.figure3`).
+    of Fig. 3 from :func:`railss.studies.figures.figure3`).
 
     Parameters
     ----------
@@ -55,7 +55,7 @@ def report_figures(data) -> Iterator[tuple[str, object]]:
     Parameters
     ----------
     data : ReportData
-        The computed report (:func:`railss.report.compute_report`).
+        The computed report (:func:`railss.report.build.compute_report`).
 
     Yields
     ------

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..comfort_index import PHI_95
 from ..errors import InputError
-from ..timedomain import RMS_WINDOW
-from ..trackgen import TrackProfile
+from ..ride.comfort_index import PHI_95
+from ..timedomain.run import RMS_WINDOW
+from ..track.sampled import TrackProfile
 from .style import POINT_STYLE, new_axes, point_colour
 
 __all__ = [
@@ -32,7 +32,7 @@ def plot_profile(profile, ax=None):
 
     Parameters
     ----------
-    profile : railss.trackgen.TrackProfile
+    profile : railss.track.sampled.TrackProfile
         The samples.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; None makes a new figure.
@@ -56,7 +56,7 @@ def plot_accelerations(result, ax=None, excerpt: float = EXCERPT_S):
 
     Parameters
     ----------
-    result : railss.timedomain.SimulationResult
+    result : railss.timedomain.run.SimulationResult
         The run.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; None makes a new figure.
@@ -86,7 +86,7 @@ def plot_running_rms(result, ax=None):
 
     Parameters
     ----------
-    result : railss.timedomain.SimulationResult
+    result : railss.timedomain.run.SimulationResult
         The run.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; None makes a new figure.
@@ -126,7 +126,7 @@ def plot_actuators(result, ax=None, excerpt: float = EXCERPT_S):
 
     Parameters
     ----------
-    result : railss.timedomain.SimulationResult
+    result : railss.timedomain.run.SimulationResult
         A run with a controller in the loop (``result.actuators``).
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; None makes a new figure.
@@ -168,7 +168,7 @@ def plot_simulation(result, ax=None):
 
     Parameters
     ----------
-    result : railss.timedomain.SimulationResult
+    result : railss.timedomain.run.SimulationResult
         The run.
     ax : matplotlib.axes.Axes or sequence of 3 or 4 Axes, optional
         Three Axes receive the three panels, a fourth (with a controller)

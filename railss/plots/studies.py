@@ -41,7 +41,7 @@ def axis_label(name: str) -> str:
     """
     if name in AXIS_LABEL:
         return AXIS_LABEL[name]
-    from ..params import PARAMETER_NAMES, parameter_doc
+    from ..vehicle.params import PARAMETER_NAMES, parameter_doc
 
     if name in PARAMETER_NAMES:
         meaning = parameter_doc(name).split(";")[0]
@@ -76,7 +76,7 @@ def plot_sweep(
     mark_critical: bool = True,
     legend: bool = True,
 ):
-    """A quantity of a :class:`railss.studies.SweepResult` against one swept axis.
+    """A quantity of a :class:`railss.studies.sweep.SweepResult` against one swept axis.
 
     One line per model and point (colour: point, line style: model).  With
     ``mark_critical`` and ``quantity="N_MV"``, a black marker shows the
@@ -86,7 +86,7 @@ def plot_sweep(
     Parameters
     ----------
     result : SweepResult
-        From :func:`railss.studies.sweep`.
+        From :func:`railss.studies.sweep.sweep`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; a new figure by default.
     along : str, optional
@@ -99,7 +99,7 @@ def plot_sweep(
         Points drawn; all by default.
     where : dict, optional
         Fixed values of the other swept names, as for
-        :meth:`railss.studies.SweepResult.values`.
+        :meth:`railss.studies.sweep.SweepResult.values`.
     mark_critical : bool
         Mark the critical point at each abscissa value.
     legend : bool

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..track import TRACK_SPECTRA
+from ..track.spectra import TRACK_SPECTRA
 from .style import new_axes
 
 __all__ = ["plot_estimate", "plot_spectra"]
@@ -14,7 +14,7 @@ N_STANDARD = 3
 
 
 def plot_spectra(names=None, ax=None, *, Omega=None):
-    """Standard spectra S(Ω) of :data:`railss.track.TRACK_SPECTRA` on log axes.
+    """Standard spectra S(Ω) of :data:`railss.track.spectra.TRACK_SPECTRA` on log axes.
 
     Parameters
     ----------
@@ -39,7 +39,7 @@ def plot_spectra(names=None, ax=None, *, Omega=None):
 
 
 def plot_estimate(estimate, ax=None):
-    """A :class:`railss.measured.TrackEstimate`: estimate, fit and nearest spectra.
+    """A :class:`railss.track.measured.TrackEstimate`: estimate, fit and nearest spectra.
 
     Parameters
     ----------

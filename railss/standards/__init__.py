@@ -1,1 +1,5 @@
-"""The comfort standards' weighting constants: one module per standard, named after it."""
+"""The comfort standards.
+
+One module per standard's weighting constants, the weighting filters and the registry of
+comfort indices.
+"""

@@ -1,0 +1,17 @@
+"""Controller design: the Padé view and the design plant for synthesis, and LQG designs on it.
+
+``railss.design.lqg_design`` and the other design entry points are resolved on first use.
+"""
+
+import importlib
+
+_EXPORTS = {"lqg_design": "lqg", "design_plant": "pade"}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'railss.design' has no attribute {name!r}")
+    return getattr(importlib.import_module(f".{module}", __name__), name)

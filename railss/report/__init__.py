@@ -1,0 +1,1 @@
+"""The HTML report: its content (computed) and its page (written)."""

@@ -1,0 +1,515 @@
+r"""The vertical comfort index N_MV (eq. 29) and the other comfort indices anywhere on the carbody.
+
+Under the paper's Gaussian assumption
+
+.. math::  N_{MV}(x) = 6\,\Phi^{-1}(0.95)\,\sigma_{a_w}(x),
+
+where :math:`\sigma_{a_w}` is the r.m.s. of the Wa·Wb-weighted vertical
+acceleration at position ``x``.  This is *not* EN 12299's time-domain N_MV (the
+95th percentile of 5-s r.m.s. values); see :mod:`railss.timedomain.run` for that.
+
+Two methods give ``σ²``:
+
+* ``method="covariance"`` (default): the exact covariance of the weighted
+  carbody-coordinate accelerations with the axle delays (residue form of the
+  lagged cross-covariances, :func:`railss.covariance.spectral.covariance_residue`);
+* ``method="integral"``: the direct, error-controlled frequency integral of
+  eq. (29), the reference (:func:`railss.covariance.integral.covariance_integral`).
+
+Either gives the covariance matrix Σ of the carbody coordinates once per
+(speed, model, weighting); the variance at any ``x`` is the quadratic form
+``phi(x) Σ phi(x)ᵀ`` of the mode shapes, so a whole profile costs little more
+than one point.
+
+The other comfort indices of :data:`railss.standards.indices.INDICES` (Sperling's Wz,
+the ISO 2631-1 and ISO 2631-4 a_w, the vibration dose value) are each a
+function of the r.m.s. of the acceleration through their own weighting:
+``comfort(..., index=[...])`` computes one Σ per weighting they need, by the
+same method, exactly.  The result objects are in :mod:`railss.ride.comfort_result`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import numbers
+from collections.abc import Iterable, Sequence
+from functools import lru_cache
+
+import numpy as np
+
+from ..active.closedloop import closed_loop
+from ..active.loopbatch import loop_covariance_batch
+from ..active.loopcov import actuator_rows
+from ..covariance.batched import covariances, rowwise_product
+from ..covariance.profile import point_variances, variance_max
+from ..covariance.spectral import SpectralModel, spectral_model
+from ..engine import Engine
+from ..errors import InputError
+from ..model.eom import carbody_points, carbody_shape, check_model, model_bending, resolve_models
+from ..standards.indices import INDICES, _check_duration, check_indices
+from ..standards.weighting import check_standard
+from ..track.excitation import track_A
+from ..track.spectra import as_speeds, check_speed, track_spectrum
+from ..vehicle.params import Vehicle, as_vehicle
+from .comfort_result import (
+    COMFORT_COLUMNS,
+    ComfortResult,
+    ComfortRow,
+    IndexProfile,
+    ProfileResult,
+)
+from .comfort_result import _data_frame as _data_frame  # railss.studies.result uses it
+
+__all__ = [
+    "COMFORT_COLUMNS",
+    "METHODS",
+    "PHI_95",
+    "ComfortResult",
+    "ComfortRow",
+    "IndexProfile",
+    "ProfileResult",
+    "carbody_covariance",
+    "comfort",
+    "comfort_profile",
+    "model_error",
+    "n_mv",
+    "profile_max",
+]
+
+PHI_95 = 1.6448536269514722
+"""Φ⁻¹(0.95), the 95 % quantile of the standard normal distribution (eq. 29)."""
+
+METHODS = ("covariance", "integral", "lyapunov")
+"""The ways to compute the variance of the weighted acceleration (see above)."""
+
+
+def model_error(n_flexible, n_rigid):
+    """Model error of Fig. 3: ``(N_flexible - N_rigid) / N_flexible``.
+
+    Parameters
+    ----------
+    n_flexible : float or array_like
+        N_MV (eq. 29) of the flexible-carbody model.
+    n_rigid : float or array_like
+        N_MV of the rigid-carbody model at the same points and speeds.
+
+    Returns
+    -------
+    ndarray
+        The relative error of the rigid model, broadcast over the inputs.
+    """
+    n_flexible = np.asarray(n_flexible, dtype=float)
+    return (n_flexible - np.asarray(n_rigid, dtype=float)) / n_flexible
+
+
+def n_mv(variance):
+    """N_MV = 6 Φ⁻¹(0.95) sqrt(variance) of the weighted acceleration (eq. 29).
+
+    Parameters
+    ----------
+    variance : float or array_like
+        Variance σ² of the Wa·Wb-weighted vertical acceleration, (m/s²)².
+
+    Returns
+    -------
+    float or ndarray
+        The comfort index N_MV (Gaussian definition), same shape.
+    """
+    return 6 * PHI_95 * np.sqrt(variance)
+
+
+def _check_method(method: str) -> str:
+    if method not in METHODS:
+        raise InputError("method", method, f"must be one of {', '.join(METHODS)}")
+    return method
+
+
+@lru_cache(maxsize=256)
+def _prepared(vehicle: Vehicle, model: str, standard: str) -> SpectralModel:
+    return spectral_model(vehicle, model, standard)
+
+
+def carbody_covariance(
+    vehicle: Vehicle,
+    speed_kmh: float,
+    *,
+    model: str = "flexible",
+    track="poor",
+    method: str = "covariance",
+    standard: str = "en12299",
+) -> np.ndarray:
+    """Covariance Σ of the weighted accelerations of the carbody coordinates.
+
+    The weighted acceleration at ``x`` is ``phi(x)·y`` with
+    ``phi = carbody_shape(vehicle, x)``, so its variance is ``phi Σ phiᵀ``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle (Table 1 values by default in :class:`railss.vehicle.params.Vehicle`).
+    speed_kmh : float
+        Running speed, km/h, 0.001 <= v <= 600.
+    model : {'flexible', 'rigid'}
+        Carbody model.
+    track, method
+        As for :func:`comfort`.
+    standard : {'en12299', 'iso2631'}
+        Weighting Wb variant.
+
+    Returns
+    -------
+    ndarray, shape (nc, nc)
+        nc = 4 for the flexible carbody (z_c, theta_c, T_2, T_3), 2 for rigid.
+    """
+    V = check_speed(speed_kmh) / 3.6
+    spec = track_spectrum(track)
+    sm = _prepared(vehicle, check_model(model), check_standard(standard))
+    return covariances(sm, np.array([V]), spec, _track_method(method, spec))[0]
+
+
+def _track_method(method: str, spec) -> str:
+    """The method for this track: the integral for a spectrum without a rational factor."""
+    return "integral" if _check_method(method) and spec.method == "integral" else method
+
+
+def _resolve_indices(index, duration) -> tuple[tuple[str, ...], float | None]:
+    """The checked index names and run length; a ``duration`` adds ``vdv``."""
+    names = check_indices(index)
+    if duration is not None:
+        duration = _check_duration(duration)
+        if "vdv" not in names:
+            names = (*names, "vdv")
+    elif "vdv" in names:
+        raise InputError("duration", "not given", "is required by the index vdv (run length T, s)")
+    return names, duration
+
+
+def _weightings(standard: str, names: Sequence[str]) -> tuple[str, ...]:
+    """``standard`` (N_MV and a_w_rms) first, then each other index's weighting, once."""
+    others = (INDICES[n].weighting for n in names if n != "nmv")
+    return tuple(dict.fromkeys([standard, *others]))
+
+
+def _point_variances(
+    vehicle: Vehicle,
+    model: str,
+    speeds: Sequence[float],
+    phi: np.ndarray,
+    A,
+    method: str,
+    standard: str,
+) -> np.ndarray:
+    """Variances at the points ``phi`` for one weighting: shape (len(speeds), P)."""
+    sm = _prepared(vehicle, model, standard)
+    V = np.array(speeds) / 3.6
+    S = covariances(sm, V, A, method)  # one batched call for all speeds
+    var = point_variances(S, phi)
+    bad = ~(np.isfinite(var) & (var >= 0)).all(axis=1)
+    if bad.any():
+        v = speeds[int(np.argmax(bad))]
+        raise InputError("vehicle", "parameters", f"give a non-finite N_MV at {v:g} km/h")
+    return var
+
+
+def _index_rows(
+    model: str,
+    speeds: Sequence[float],
+    points: Sequence[tuple[str, float]],
+    var: dict[str, np.ndarray],
+    standard: str,
+    names: Sequence[str],
+    duration: float | None,
+) -> list[ComfortRow]:
+    """The rows of one model from the variances of each weighting (``var[weighting]``)."""
+    sigma = {w: np.sqrt(v) for w, v in var.items()}
+    extra = [n for n in names if n != "nmv"]
+    values = {n: INDICES[n].value(sigma[INDICES[n].weighting], duration) for n in extra}
+    # Python floats by tolist(): one conversion per array, not one per entry
+    N, a_w = n_mv(var[standard]).tolist(), sigma[standard].tolist()
+    values = {n: values[n].tolist() for n in extra}
+    at = [(label, float(xm)) for label, xm in points]
+    rows = []
+    for i, v in enumerate(speeds):
+        Ni, ai = N[i], a_w[i]
+        for p, (label, xm) in enumerate(at):
+            ix = {n: values[n][i][p] for n in extra} if extra else {}
+            rows.append(ComfortRow(v, model, label, xm, Ni[p], ai[p], ix))
+    return rows
+
+
+def comfort(
+    vehicle: Vehicle | None = None,
+    speeds_kmh: float | Iterable[float] = 250.0,
+    *,
+    models: str | Iterable[str] = "flexible",
+    at=None,
+    x=None,
+    track="poor",
+    method: str = "covariance",
+    standard: str = "en12299",
+    index: str | Iterable[str] = "nmv",
+    duration: float | None = None,
+    engine: Engine | None = None,
+    controller=None,
+) -> ComfortResult:
+    """N_MV (eq. 29), the weighted r.m.s. acceleration and other comfort indices per point.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        Defaults to Table 1.
+    speeds_kmh : float or iterable of float
+        Speeds, km/h, each 0.001 <= v <= 600.
+    models : str or iterable of str
+        ``flexible``, ``rigid``, or both (``"both"`` is accepted too).
+    at : iterable of str, optional
+        Named points ``front``, ``centre``, ``rear``.
+    x : iterable of float, optional
+        Positions from the front end, m (0 <= x <= L).  With neither ``at``
+        nor ``x``, the three named points.
+    track : str, float or TrackSpectrum
+        A name of :data:`railss.track.spectra.TRACK_SPECTRA` (``poor``, ``good``: aliases),
+        the A > 0 of eq. (23), rad·m, or a spectrum (see docs/tracks.rst).
+    method : {'covariance', 'integral', 'lyapunov'}
+        ``covariance`` is exact and fast; ``integral`` is the direct frequency
+        integral (the reference); ``lyapunov`` is the state-space form of the
+        covariance method.  Every index is computed by this method.  A track
+        without a rational factor (FRA, a measured estimate) takes ``integral``.
+    standard : {'en12299', 'iso2631-4', 'iso2631-1', 'sperling'}
+        Weighting of N_MV and ``a_w_rms`` (EN 12299's Wa·Wb by default).
+    index : str or iterable of str
+        Comfort indices of :data:`railss.standards.indices.INDICES`: one name, a list
+        or a comma-separated string (``"nmv,sperling"``).  N_MV is always in
+        the rows; each other index is in ``row.indices`` under its name, from
+        the r.m.s. through its own weighting.
+    duration : float, optional
+        Run length T, s, of the vibration dose value; giving it adds ``vdv``
+        (which needs it).
+    engine : Engine, optional
+        Spread the (model, speed) pairs over a :class:`railss.engine.Engine`
+        (an executor or Dask).  By default, and with a serial engine, the
+        work runs in this process; the rows are the same in every case, in
+        the same (model, speed, point) order.
+    controller : control.StateSpace or control.TransferFunction, optional
+        A controller in the loop, wired by its signal names
+        (:func:`railss.active.closedloop.closed_loop`),
+        on any track (the method of :func:`railss.track.excitation.closed_loop_track`): the
+        result then holds the actuator table too; it runs here, not on ``engine``.
+
+    Returns
+    -------
+    ComfortResult
+        One row per (model, speed, point), models outermost.
+    """
+    vehicle = as_vehicle(vehicle)
+    models = resolve_models(models)
+    speeds = as_speeds(250.0 if speeds_kmh is None else speeds_kmh)
+    points = carbody_points(vehicle, at, x)
+    spec = track_spectrum(track)
+    A = track_A(spec)  # NaN for a spectrum of another form
+    method = _track_method(method, spec)
+    standard = check_standard(standard)
+    names, duration = _resolve_indices(index, duration)
+    if controller is not None:
+        options = (vehicle, speeds, models, points, spec, method, standard, names, duration)
+        return _comfort_closed_loop(*options, controller)
+    if engine is not None:
+        if not isinstance(engine, Engine):
+            raise InputError("engine", engine, "must be a railss.engine.Engine")
+        work = [(m, v) for m in models for v in speeds]
+        options = (vehicle, at, x, spec, method, standard, names, duration)
+        chunks = engine.map(_comfort_chunk, work, args=(options,), desc="comfort")
+        rows = tuple(itertools.chain.from_iterable(chunks))
+        return ComfortResult(rows, method, A, names, duration)
+    xs = np.array([p[1] for p in points])
+    rows = []
+    for model in models:
+        phi = carbody_shape(vehicle, xs, model_bending(model, vehicle))
+        var = {
+            w: _point_variances(vehicle, model, speeds, phi, spec, method, w)
+            for w in _weightings(standard, names)
+        }
+        rows += _index_rows(model, speeds, points, var, standard, names, duration)
+    return ComfortResult(tuple(rows), method, A, names, duration)
+
+
+def _comfort_closed_loop(vehicle, speeds, models, points, spec, method, standard, names, dur, K):
+    """:func:`comfort` with a controller in the loop, on any track: rows and actuator table."""
+    xs, V, rows, actuators = np.array([p[1] for p in points]), np.array(speeds) / 3.6, [], []
+    for model in models:
+        phi = carbody_shape(vehicle, xs, model_bending(model, vehicle))
+        form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1)
+        var = {}
+        for w in _weightings(standard, names):
+            cl = closed_loop(vehicle, model, K, standard=w)
+            S, aux = loop_covariance_batch(cl, V, spec, method)  # all speeds at once
+            var[w] = rowwise_product(S.reshape(len(V), -1), form.T)
+            actuators += actuator_rows(cl, speeds, aux) if w == standard else []
+        rows += _index_rows(model, speeds, points, var, standard, names, dur)
+    return ComfortResult(tuple(rows), method, track_A(spec), names, dur, tuple(actuators))
+
+
+def _comfort_chunk(options: tuple, work: Sequence[tuple[str, float]]) -> list[ComfortRow]:
+    """The rows of :func:`comfort` for a chunk of (model, speed) pairs, serially."""
+    vehicle, at, x, spec, method, standard, names, duration = options
+    rows: list[ComfortRow] = []
+    for model, group in itertools.groupby(work, key=lambda pair: pair[0]):
+        speeds = [v for _, v in group]
+        result = comfort(
+            vehicle, speeds, models=model, at=at, x=x, track=spec, method=method,
+            standard=standard, index=names, duration=duration,
+        )  # fmt: skip
+        rows.extend(result.rows)
+    return rows
+
+
+def profile_max(
+    vehicle: Vehicle, model: str, Sigma: np.ndarray, *, n_points: int = 265
+) -> tuple[np.ndarray, np.ndarray]:
+    """Location and value of the maximum of N_MV(x) along the carbody, per Σ.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    model : {'flexible', 'rigid'}
+        The model that Σ belongs to.
+    Sigma : ndarray, shape (nc, nc) or (n, nc, nc)
+        Covariances of the weighted carbody-coordinate accelerations, e.g. from
+        :func:`railss.covariance.batched.covariance_batch` at n speeds.
+    n_points : int
+        Grid points on [0, L] from which the maximum is refined.
+
+    Returns
+    -------
+    x_max : ndarray, shape (n,)
+        Distance of the maximum from the front end, m.
+    N_max : ndarray, shape (n,)
+        The maximum of N_MV(x) (eq. 29).
+    """
+    vehicle = as_vehicle(vehicle)
+    n_points = _check_n_points(n_points)
+    S = np.asarray(Sigma, dtype=float)
+    S = S[None] if S.ndim == 2 else S
+    x = np.linspace(0.0, vehicle.L, n_points)
+    _, x_max, f_max = variance_max(vehicle, model_bending(model, vehicle), S, x)
+    return x_max, n_mv(f_max)
+
+
+def profile_from_covariance(
+    vehicle: Vehicle, S: np.ndarray, n_bending: int, x: np.ndarray
+) -> tuple[np.ndarray, float, float]:
+    """N_MV(x) from a carbody covariance, and the located maximum (x_max, N_max).
+
+    The variance is a quadratic form in the mode shapes, evaluated on the grid
+    ``x`` and refined off it by Newton's method on its derivative (see
+    :func:`profile_max`).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle whose mode shapes (eq. 2) map Σ to positions.
+    S : ndarray, shape (nc, nc)
+        Covariance of the carbody coordinates (:func:`carbody_covariance`).
+    n_bending : int
+        Bending modes in ``S`` (0 for the rigid carbody).
+    x : ndarray
+        Grid of positions from the front end, m, increasing.
+
+    Returns
+    -------
+    N_MV : ndarray
+        N_MV (eq. 29) on the grid.
+    x_max : float
+        Position of the maximum, m (refined off the grid).
+    N_max : float
+        The maximum of N_MV(x).
+    """
+    x = np.asarray(x, dtype=float)
+    grid, x_max, f_max = variance_max(vehicle, n_bending, np.asarray(S)[None], x)
+    return n_mv(grid[0]), float(x_max[0]), float(n_mv(f_max[0]))
+
+
+def _check_n_points(n_points) -> int:
+    if (
+        isinstance(n_points, bool)
+        or not isinstance(n_points, numbers.Real)
+        or not math.isfinite(n_points)
+        or int(n_points) != n_points
+        or not 3 <= n_points <= 1_000_000
+    ):
+        raise InputError("n_points", n_points, "must be a whole number from 3 to 1000000")
+    return int(n_points)
+
+
+def comfort_profile(
+    vehicle: Vehicle | None = None,
+    speed_kmh: float = 250.0,
+    *,
+    model: str = "flexible",
+    n_points: int = 265,
+    track="poor",
+    method: str = "covariance",
+    standard: str = "en12299",
+    index: str | Iterable[str] = "nmv",
+    duration: float | None = None,
+    controller=None,
+) -> ProfileResult:
+    """N_MV(x) along the whole carbody, and its maximum (the true critical point).
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        Defaults to Table 1.
+    speed_kmh : float
+        Running speed, km/h.
+    model : {'flexible', 'rigid'}
+        Carbody model.
+    n_points : int
+        Grid points on [0, L] (the maximum is refined off the grid).
+    track, method, standard, controller
+        As for :func:`comfort`.
+    index : str or iterable of str
+        Comfort indices, as for :func:`comfort`: each other than ``nmv`` is
+        profiled through its own weighting, with its own maximum
+        (``result.indices[name]``, :meth:`ProfileResult.maximum`).
+    duration : float, optional
+        Run length T, s, of the vibration dose value; giving it adds ``vdv``.
+
+    Returns
+    -------
+    ProfileResult
+        N_MV on the grid and its refined maximum, and the same for each other index.
+    """
+    vehicle = as_vehicle(vehicle)
+    n_points = _check_n_points(n_points)
+    standard = check_standard(standard)
+    names, duration = _resolve_indices(index, duration)
+    x = np.linspace(0.0, vehicle.L, n_points)
+    nb = model_bending(model, vehicle)
+    profiles = {}
+    for w in _weightings(standard, names):
+        if controller is not None:
+            cl, V = (
+                closed_loop(vehicle, model, controller, standard=w),
+                check_speed(speed_kmh) / 3.6,
+            )
+            S = loop_covariance_batch(cl, V, track, _check_method(method))[0][0]
+        else:
+            S = carbody_covariance(
+                vehicle, speed_kmh, model=model, track=track, method=method, standard=w
+            )
+        profiles[w] = profile_from_covariance(vehicle, S, nb, x)
+    N, x_max, N_max = profiles[standard]
+    indices = {}
+    for name in names:
+        if name == "nmv":
+            continue
+        N_w, x_w, N_w_max = profiles[INDICES[name].weighting]
+        # every index is increasing in σ = N_MV / (6 Φ⁻¹(0.95)), so it peaks where σ does
+        sigma, sigma_max = N_w / (6 * PHI_95), N_w_max / (6 * PHI_95)
+        value = INDICES[name].value
+        indices[name] = IndexProfile(
+            name, value(sigma, duration), x_w, float(value(sigma_max, duration))
+        )
+    return ProfileResult(float(speed_kmh), model, x, N, x_max, N_max, indices)

@@ -1,0 +1,4 @@
+"""Design studies.
+
+The grid of cases, the rows, the sweep and its result, and the paper's figures.
+"""
