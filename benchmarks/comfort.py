@@ -28,7 +28,8 @@ from railss.covariance.integral import covariance_integral
 from railss.covariance.spectral import covariance_residue, spectral_model
 from railss.covariance.stacked import stack_prepare
 from railss.model.eom import carbody_points, carbody_shape, model_bending
-from railss.ride.comfort_index import ComfortRow, _prepared, comfort, n_mv, profile_max
+from railss.ride.comfort_index import ComfortRow, _prepared, comfort, n_mv
+from railss.ride.comfort_profile import profile_max
 from railss.track.spectra import check_speed
 from railss.vehicle.params import Vehicle
 

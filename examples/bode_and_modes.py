@@ -20,7 +20,7 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from railss.io.output import save_figure
+from railss.io.figure import save_figure
 from railss.model.modal import modal_analysis
 from railss.plots.frequency import bands_figure, bode_figure
 from railss.report.build import write_report

@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 import numpy as np
 
 import railss
-from railss.io.output import save_figure
+from railss.io.figure import save_figure
 from railss.plots.comfort import plot_indices
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")

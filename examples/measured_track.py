@@ -20,9 +20,11 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
 
-from railss.io.output import save_figure, write_atomic
-from railss.track.measured import estimate_track, read_track
-from railss.track.spectra import TRACK_SPECTRA
+from railss.io.figure import save_figure
+from railss.io.output import write_atomic
+from railss.track.estimate import estimate_track
+from railss.track.measured import read_track
+from railss.track.standard import TRACK_SPECTRA
 
 CSV = Path(__file__).with_name("measured_track.csv")
 

@@ -42,7 +42,7 @@ import numpy as np
 from railss.engine import dask_executor
 from railss.io.output import atomic_path
 from railss.studies.cases import CaseTable, grid_axes
-from railss.studies.sweep import BATCH, Study
+from railss.studies.chunks import BATCH, Study
 
 N_SPEEDS = 25
 MAX_CHUNK = 40 * BATCH  # 10 240 cases: a few seconds of work per task

@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from railss.io.output import save_figure
+from railss.io.figure import save_figure
 from railss.plots.style import POINT_STYLE
 from railss.ride.comfort_index import comfort
 from railss.timedomain.run import simulate

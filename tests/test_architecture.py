@@ -17,13 +17,20 @@ import railss
 # stage of each module, in pipeline order (docs/architecture.rst); a package's
 # modules are listed in the order they may import each other
 STAGES = [
-    ("errors", "realvalue", "engine", "io.inputfile", "io.output"),
+    ("errors", "realvalue", "engine", "io.inputfile", "io.output", "io.figure"),
     ("vehicle.beam", "vehicle.modaldata"),
-    ("vehicle.params", "vehicle.paramfile"),
+    ("vehicle.params", "vehicle.argument", "vehicle.paramfile"),
     ("vehicle.carbody",),
-    ("model.assembly", "model.eom"),
+    ("model.assembly", "model.eom", "model.pm"),
     ("model.statespace", "model.poles", "model.modal"),
-    ("track.spectra", "track.measured", "track.excitation", "track.sampled"),
+    (
+        "track.spectra",
+        "track.standard",
+        "track.measured",
+        "track.estimate",
+        "track.excitation",
+        "track.sampled",
+    ),
     ("standards.en12299", "standards.iso2631", "standards.sperling"),
     ("standards.weighting", "standards.indices"),
     ("covariance.spectral",),
@@ -31,12 +38,20 @@ STAGES = [
     ("covariance.profile", "covariance.band"),
     ("active.plant", "active.controllers"),
     ("active.closedloop", "active.loopint", "active.loopcov", "active.loopbatch"),
-    ("ride.comfort_result", "ride.comfort_index", "ride.measured_comfort"),
+    ("ride.comfort_result", "ride.profile_result", "ride.comfort_index", "ride.comfort_profile"),
+    ("ride.measured_comfort",),
     ("ride.frequency", "ride.spectrum", "ride.bands"),
-    ("studies.cases", "studies.rows", "studies.result", "studies.sweep", "studies.figures"),
+    (
+        "studies.cases",
+        "studies.rows",
+        "studies.result",
+        "studies.chunks",
+        "studies.sweep",
+        "studies.figures",
+    ),
     ("design.pade", "design.lqg"),
     ("timedomain.cascade", "timedomain.scatter", "timedomain.records"),
-    ("timedomain.actuator_records", "timedomain.run"),
+    ("timedomain.actuator_records", "timedomain.result", "timedomain.run"),
     ("report.build", "report.html"),
 ]
 RANK = {name: i for i, names in enumerate(STAGES) for name in names}
@@ -124,7 +139,7 @@ def test_module_is_importable_by_name_and_says_its_job(module):
 def test_module_length(module):
     path = ROOT.joinpath(*module.split(".")[1:]).with_suffix(".py")
     lines = len(path.read_text().splitlines())
-    assert lines <= 520, f"{module} has {lines} lines: split it along its seams"
+    assert lines <= 500, f"{module} has {lines} lines: split it along its seams"
 
 
 def test_top_level_exports_resolve():

@@ -14,7 +14,8 @@ from railss.covariance.spectral import (
     spectral_model,
 )
 from railss.model.eom import carbody_shape, model_bending
-from railss.ride.comfort_index import comfort, profile_from_covariance, profile_max
+from railss.ride.comfort_index import comfort
+from railss.ride.comfort_profile import profile_from_covariance, profile_max
 from railss.track.spectra import OMEGA_C, OMEGA_R
 from railss.vehicle.beam import beam_modes
 from railss.vehicle.params import Vehicle

@@ -12,7 +12,8 @@ from railss.active.closedloop import closed_loop
 from railss.active.loopcov import actuator_rows, loop_covariances, loop_integral, loop_response
 from railss.errors import InputError
 from railss.model.eom import carbody_shape
-from railss.ride.comfort_index import comfort, comfort_profile, n_mv
+from railss.ride.comfort_index import comfort, n_mv
+from railss.ride.comfort_profile import comfort_profile
 from railss.track.excitation import axle_offsets
 from railss.track.spectra import temporal_psd
 from railss.vehicle.params import Vehicle

@@ -7,13 +7,8 @@ from railss.covariance.integral import covariance_integral
 from railss.covariance.spectral import covariance_residue, spectral_model
 from railss.errors import InputError
 from railss.model.eom import carbody_shape
-from railss.ride.comfort_index import (
-    PHI_95,
-    carbody_covariance,
-    comfort,
-    comfort_profile,
-    n_mv,
-)
+from railss.ride.comfort_index import PHI_95, carbody_covariance, comfort, n_mv
+from railss.ride.comfort_profile import comfort_profile
 from railss.track.spectra import irregularity_variance
 from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle

@@ -6,7 +6,8 @@ import pytest
 from railss.engine import Engine
 from railss.errors import InputError
 from railss.model.eom import carbody_points, carbody_shape
-from railss.ride.comfort_index import PHI_95, carbody_covariance, comfort, comfort_profile
+from railss.ride.comfort_index import PHI_95, carbody_covariance, comfort
+from railss.ride.comfort_profile import comfort_profile
 from railss.ride.comfort_result import ComfortRow
 from railss.standards.indices import INDICES
 from railss.vehicle.params import Vehicle

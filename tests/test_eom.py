@@ -4,14 +4,8 @@ import numpy as np
 import pytest
 
 from railss.errors import InputError
-from railss.model.eom import (
-    EquationsOfMotion,
-    antisymmetric_model,
-    carbody_points,
-    physical_model,
-    pm_transform,
-    symmetric_model,
-)
+from railss.model.eom import EquationsOfMotion, carbody_points, physical_model
+from railss.model.pm import antisymmetric_model, pm_transform, symmetric_model
 from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle
 

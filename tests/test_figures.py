@@ -142,7 +142,7 @@ def test_cli_figures_bad_input(tmp_path, capsys):
 def test_save_figure_is_whole_or_nothing(tmp_path):
     from matplotlib.figure import Figure
 
-    from railss.io.output import save_figure
+    from railss.io.figure import save_figure
 
     fig = Figure()
     fig.subplots().plot([0, 1], [0, 1])

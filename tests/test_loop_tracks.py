@@ -24,9 +24,11 @@ from railss.ride.comfort_index import PHI_95, comfort
 from railss.ride.measured_comfort import measured_comfort
 from railss.standards.weighting import wab_response
 from railss.timedomain.run import simulate
+from railss.track.estimate import estimate_track
 from railss.track.excitation import axle_offsets, estimated_spectrum
-from railss.track.measured import estimate_track, read_track
-from railss.track.spectra import OMEGA_C, TRACK_SPECTRA, ore_b176
+from railss.track.measured import read_track
+from railss.track.spectra import OMEGA_C
+from railss.track.standard import TRACK_SPECTRA, ore_b176
 from railss.vehicle.params import Vehicle
 
 # eq. (23) with corner wave numbers far from the paper's 0.8246 and 0.0206 rad/m

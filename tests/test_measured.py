@@ -16,9 +16,9 @@ from scipy.special import polygamma
 
 from railss.cli.main import main
 from railss.errors import InputError
-from railss.track import measured
-from railss.track import spectra as track
-from railss.track.measured import MeasuredTrack, estimate_track, fit_ore_b176, read_track, welch_psd
+from railss.track import estimate, measured, standard
+from railss.track.estimate import estimate_track, fit_ore_b176, welch_psd
+from railss.track.measured import MeasuredTrack, read_track
 from railss.track.sampled import random_profile
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "measured_track.csv"
@@ -33,7 +33,7 @@ def _write(tmp_path, x, eta, name="track.csv"):
 
 
 def _bin_factor(nperseg):
-    return measured._welch_statistics(nperseg, 10 * nperseg)[1]
+    return estimate._welch_statistics(nperseg, 10 * nperseg)[1]
 
 
 # ------------------------------------------------------------------ the convention
@@ -63,7 +63,7 @@ def test_ar1_density_in_the_papers_convention():
     Omega, S, dof, segment = welch_psd(t, segment_m=500.0)
     exact = q * dx / np.abs(1 - a * np.exp(-1j * Omega * dx)) ** 2
     band = slice(3, len(Omega) - 1)
-    log_ratio = np.log(S[band] / exact[band]) - measured._log_bias(dof)
+    log_ratio = np.log(S[band] / exact[band]) - estimate._log_bias(dof)
     # var ln(χ²_ν/ν) = ψ'(ν/2), widened by the bin correlation of the Hann window
     se = math.sqrt(polygamma(1, dof / 2) * _bin_factor(round(segment / dx)) / log_ratio.size)
     assert abs(np.mean(log_ratio)) < 4 * se
@@ -75,7 +75,7 @@ def test_equivalent_dof_of_hann_50_percent():
     # Percival & Walden (1993), eq. (292b): Hann at 50 % overlap over K segments
     # gives ν = 36 K² / (19 K - 1)
     n, L = 64 * 100, 64 * 8
-    dof, bins = measured._welch_statistics(L, n)
+    dof, bins = estimate._welch_statistics(L, n)
     K = (n - L) // (L // 2) + 1
     assert dof == pytest.approx(36 * K**2 / (19 * K - 1), rel=2e-3)
     # neighbouring Hann bins: |W2(1)|²/W2(0)² = (2/3)² = 4/9, next (1/6)² = 1/36
@@ -88,7 +88,7 @@ def test_equivalent_dof_of_hann_50_percent():
 )
 def test_fit_of_an_exact_density(A, Oc, Or):
     Omega = np.logspace(-3, 1, 200)
-    S = track.ore_b176(A, Oc, Or).psd(Omega)
+    S = standard.ore_b176(A, Oc, Or).psd(Omega)
     fitted, err = fit_ore_b176(Omega, S)
     p = fitted.parameters
     assert (p["A"], p["Omega_c"], p["Omega_r"]) == pytest.approx((A, Oc, Or), rel=1e-8)
@@ -230,7 +230,7 @@ def test_estimate_outputs():
     assert d["welch"] == {"window": "hann", "segment_m": 300.0, "overlap": 0.5}
     assert set(d["fit"]) == {"A", "Omega_c", "Omega_r"}
     assert d["nearest"][0]["name"] == est.nearest[0][0]
-    assert len(d["nearest"]) == len(track.TRACK_SPECTRA)
+    assert len(d["nearest"]) == len(standard.TRACK_SPECTRA)
     assert "psd" in est.to_dict(details=True)
     df = est.to_pandas()
     assert isinstance(df, pd.DataFrame)

@@ -48,7 +48,7 @@ def test_rigid_model():
 
 
 def test_overdamped_dof_is_paired():
-    from railss.model.eom import antisymmetric_model, symmetric_model
+    from railss.model.pm import antisymmetric_model, symmetric_model
     from railss.model.statespace import first_order
 
     v = Vehicle().replace(c_xc=2e5)

@@ -8,8 +8,9 @@ import pytest
 
 from railss.cli.main import main
 from railss.errors import InputError
-from railss.model.eom import antisymmetric_model, model_bending, physical_model, symmetric_model
+from railss.model.eom import model_bending, physical_model
 from railss.model.modal import modal_analysis
+from railss.model.pm import antisymmetric_model, symmetric_model
 from railss.ride.comfort_index import comfort
 from railss.vehicle.carbody import carbody_symmetries, mode_shapes, write_modal_file
 from railss.vehicle.modaldata import BeamCarbody, CarbodyMode, ModalCarbody, read_modal_file
@@ -314,7 +315,7 @@ def test_params_shows_the_carbody(capsys, tmp_path):
 def test_studies_and_profiles_honour_the_vehicles_carbody():
     # a sweep over a vehicle with modal data gives what comfort() and comfort_profile() give
     # for that vehicle (the rule lives in model_bending and carbody_shape, not in the study)
-    from railss.ride.comfort_index import comfort_profile
+    from railss.ride.comfort_profile import comfort_profile
     from railss.studies.sweep import sweep
 
     beam = Vehicle(carbody=BeamCarbody(4))

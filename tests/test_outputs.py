@@ -20,12 +20,12 @@ import pytest
 
 from railss.cli.main import main
 from railss.errors import InputError
+from railss.io.figure import save_figure
 from railss.io.output import (
     OutputPathError,
     atomic_dir,
     check_dir_target,
     check_output_file,
-    save_figure,
     write_atomic,
 )
 

@@ -17,7 +17,8 @@ from railss.active.plant import (
 )
 from railss.design.pade import design_plant, design_plant_matrices, pade_n_mv
 from railss.errors import InputError
-from railss.model.eom import carbody_points, carbody_shape, pm_transform
+from railss.model.eom import carbody_points, carbody_shape
+from railss.model.pm import pm_transform
 from railss.ride.comfort_index import carbody_covariance, n_mv
 from railss.standards.weighting import wab_response
 from railss.vehicle.params import Vehicle

@@ -440,7 +440,8 @@ HOSTILE_OBJECTS = [
 
 def _api_calls():
     from railss.model.modal import modal_analysis
-    from railss.ride.comfort_index import comfort, comfort_profile
+    from railss.ride.comfort_index import comfort
+    from railss.ride.comfort_profile import comfort_profile
     from railss.track.spectra import check_speed, track_constant
 
     return {

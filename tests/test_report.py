@@ -18,7 +18,8 @@ from railss.errors import InputError
 from railss.model.modal import modal_analysis
 from railss.report import build as rp
 from railss.ride.bands import band_breakdown
-from railss.ride.comfort_index import comfort, comfort_profile, model_error
+from railss.ride.comfort_index import comfort, model_error
+from railss.ride.comfort_profile import comfort_profile
 from railss.vehicle.params import PARAMETER_NAMES, Vehicle
 
 SPEED = 250.0

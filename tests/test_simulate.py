@@ -409,7 +409,7 @@ def test_running_rms_panel_draws_whole_windows(short_run):
 
 
 def test_failed_save_leaves_the_previous_file(capsys, tmp_path, monkeypatch):
-    # the CLI writes the figure through railss.io.output.save_figure: whole or not at all
+    # the CLI writes the figure through railss.io.figure.save_figure: whole or not at all
     from matplotlib.figure import Figure
 
     path = tmp_path / "run.png"

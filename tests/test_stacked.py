@@ -153,7 +153,7 @@ def test_stacked_route_leaves_unstable_vehicles_to_the_one_vehicle_path():
 
 def test_sweep_through_the_stacked_route_equals_vehicle_by_vehicle(monkeypatch):
     import railss.covariance.stacked as stacked
-    import railss.studies.sweep as studies
+    import railss.studies.chunks as studies
 
     axes = {"EI": np.linspace(1.5e9, 9.5e9, 7), "k_zc": [0.45e6, 0.6e6]}
     speeds = [80.0, 200.0]

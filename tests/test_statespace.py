@@ -4,7 +4,8 @@ import control as ct
 import numpy as np
 import pytest
 
-from railss.model.eom import antisymmetric_model, carbody_shape, physical_model, symmetric_model
+from railss.model.eom import carbody_shape, physical_model
+from railss.model.pm import antisymmetric_model, symmetric_model
 from railss.model.statespace import first_order, pm_systems, vehicle_system
 from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle, ss_response

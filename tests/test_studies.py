@@ -24,10 +24,13 @@ from railss.cli.main import main
 from railss.engine import Engine, require_dask
 from railss.errors import InputError
 from railss.io.output import write_atomic
-from railss.ride.comfort_index import comfort, comfort_profile
+from railss.ride.comfort_index import comfort
+from railss.ride.comfort_profile import comfort_profile
+from railss.studies import chunks
 from railss.studies import sweep as studies
 from railss.studies.cases import SWEEPABLE, CaseTable, make_cases
-from railss.studies.sweep import Study, sweep
+from railss.studies.chunks import Study
+from railss.studies.sweep import sweep
 from railss.vehicle.params import Vehicle
 
 # Table-1 values at 250 km/h, poor track (A = 1.080e-6), from the comfort-index
@@ -435,7 +438,6 @@ def test_empty_point_lists_are_input_errors(capsys):
 
 
 def test_cli_sweep_x_beyond_L_is_refused_before_running(monkeypatch, capsys):
-    import railss.studies.sweep as studies
 
     monkeypatch.setattr(studies, "_run_chunk", lambda *a, **k: pytest.fail("a case ran"))
     # Table 1: L = 26.4 m (brief), so x = 100 m is off the carbody
@@ -495,7 +497,6 @@ def test_cli_negative_values_and_ranges(option, raw, values, capsys):
 
 def test_non_finite_results_are_failed_cases_without_warnings(monkeypatch):
     import railss.covariance.stacked as stacked
-    import railss.studies.sweep as studies
 
     def degenerate(real):
         def patched(sm, V, *args):
@@ -507,7 +508,7 @@ def test_non_finite_results_are_failed_cases_without_warnings(monkeypatch):
         return patched
 
     # both routes to Σ: the vehicles of a batch prepared together, and one by one
-    monkeypatch.setattr(studies, "_covariances", degenerate(studies._covariances))
+    monkeypatch.setattr(chunks, "_covariances", degenerate(chunks._covariances))
     monkeypatch.setattr(stacked, "covariance_rows", degenerate(stacked.covariance_rows))
     # filterwarnings = error: a RuntimeWarning would raise here
     result = sweep(speeds_kmh=[100.0, 200.0])
@@ -582,7 +583,7 @@ def test_fast_vehicles_equal_replace_and_fail_the_same_way():
         (-1.0, -2.0, 1.28, 1e4, 3e9, 0.01),  # two bad values: the first field's error
     ]
     rows += [tuple(rng.uniform(0.5, 1.5) * np.array(rows[0])) for _ in range(20)]
-    for row, got in zip(rows, studies._vehicles(base, names, rows), strict=True):
+    for row, got in zip(rows, chunks._vehicles(base, names, rows), strict=True):
         changes = dict(zip(names, row, strict=True))
         if isinstance(got, ValueError):
             with pytest.raises(ValueError, match="^" + re.escape(str(got)) + "$"):
@@ -591,7 +592,7 @@ def test_fast_vehicles_equal_replace_and_fail_the_same_way():
             expected = base.replace(**changes)
             assert got == expected
             assert hash(got) == hash(expected)
-    assert sum(isinstance(v, ValueError) for v in studies._vehicles(base, names, rows)) == 6
+    assert sum(isinstance(v, ValueError) for v in chunks._vehicles(base, names, rows)) == 6
 
 
 def test_study_run_on_a_slice_equals_those_cases_of_the_sweep():

@@ -13,6 +13,7 @@ from scipy.linalg import solve_continuous_lyapunov
 
 from railss.errors import InputError
 from railss.track import spectra as track
+from railss.track import standard
 
 A_POOR = 1.080e-6  # paper, section 3.1
 SPEEDS = [10 / 3.6, 100 / 3.6, 200 / 3.6, 250 / 3.6, 350 / 3.6]
@@ -159,16 +160,16 @@ FRA_AV_CM2 = {1: 1.2107, 2: 1.0181, 3: 0.6816, 4: 0.5376, 5: 0.2095, 6: 0.0339}
 
 
 def test_registry_names():
-    assert set(track.TRACK_SPECTRA) == {"german-low", "german-high"} | {
+    assert set(standard.TRACK_SPECTRA) == {"german-low", "german-high"} | {
         f"fra-{c}" for c in range(1, 7)
     }
-    assert dict(track.TRACK_ALIASES) == {"poor": "german-high", "good": "german-low"}
+    assert dict(standard.TRACK_ALIASES) == {"poor": "german-high", "good": "german-low"}
 
 
 @pytest.mark.parametrize("alias", ["poor", "good"])
 def test_aliases_keep_todays_numbers(alias):
-    spec = track.track_spectrum(alias)
-    assert spec is track.TRACK_SPECTRA[track.TRACK_ALIASES[alias]]
+    spec = standard.track_spectrum(alias)
+    assert spec is standard.TRACK_SPECTRA[standard.TRACK_ALIASES[alias]]
     # paper, section 3.1: A of the alias, Ω_c = 0.8246, Ω_r = 0.0206
     assert dict(spec.parameters) == {
         "A": {"poor": 1.080e-6, "good": 4.032e-7}[alias], "Omega_c": 0.8246, "Omega_r": 0.0206,
@@ -183,7 +184,7 @@ def test_aliases_keep_todays_numbers(alias):
 
 @pytest.mark.parametrize("cls", range(1, 7))
 def test_fra_classes(cls):
-    spec = track.TRACK_SPECTRA[f"fra-{cls}"]
+    spec = standard.TRACK_SPECTRA[f"fra-{cls}"]
     A_v = FRA_AV_CM2[cls] * 1e-4  # cm² -> m²
     Om = np.array([0.03, 0.3, 0.8245, 3.0])
     expected = 0.25 * A_v * 0.8245**2 / (Om**2 * (Om**2 + 0.8245**2))
@@ -204,7 +205,7 @@ def test_fra_classes(cls):
 
 
 def test_fra_classes_get_better_with_the_class():
-    psd = [track.TRACK_SPECTRA[f"fra-{c}"].psd(0.5) for c in range(1, 7)]
+    psd = [standard.TRACK_SPECTRA[f"fra-{c}"].psd(0.5) for c in range(1, 7)]
     assert psd == sorted(psd, reverse=True)
 
 
@@ -212,9 +213,9 @@ def test_fra_classes_get_better_with_the_class():
 @pytest.mark.parametrize("V", SPEEDS)
 def test_stable_factor_reproduces_S_and_G(name, V):
     spec = (
-        track.ore_b176(2.3e-6, 0.6, 0.05, name="fitted")
+        standard.ore_b176(2.3e-6, 0.6, 0.05, name="fitted")
         if name == "fitted"
-        else track.TRACK_SPECTRA[name]
+        else standard.TRACK_SPECTRA[name]
     )
     # unit speed: |gain / ∏(jΩ - p)|² = S(Ω)
     s = 1j * OMEGA
@@ -229,7 +230,7 @@ def test_stable_factor_reproduces_S_and_G(name, V):
 
 @pytest.mark.parametrize("name", ["german-low", "german-high"])
 def test_standard_variance_by_quad_and_lyapunov(name):
-    spec = track.TRACK_SPECTRA[name]
+    spec = standard.TRACK_SPECTRA[name]
     Oc, Or = spec.parameters["Omega_c"], spec.parameters["Omega_r"]
     edges = [0.0, Or, Oc, np.inf]
     pieces = [quad(spec.psd, a, b, epsabs=0, epsrel=1e-12)[0] for a, b in itertools.pairwise(edges)]
@@ -242,24 +243,24 @@ def test_standard_variance_by_quad_and_lyapunov(name):
 
 
 def test_track_spectrum_arguments():
-    spec = track.track_spectrum(2e-6)  # a number: eq. (23) with the paper's corners
+    spec = standard.track_spectrum(2e-6)  # a number: eq. (23) with the paper's corners
     assert dict(spec.parameters) == {"A": 2e-6, "Omega_c": 0.8246, "Omega_r": 0.0206}
     np.testing.assert_array_equal(spec.psd(OMEGA), track.spatial_psd(OMEGA, 2e-6))
-    assert track.track_spectrum(spec) is spec
-    assert track.track_spectrum("fra-3") is track.TRACK_SPECTRA["fra-3"]
-    assert track.track_spectrum() is track.TRACK_SPECTRA["german-high"]
+    assert standard.track_spectrum(spec) is spec
+    assert standard.track_spectrum("fra-3") is standard.TRACK_SPECTRA["fra-3"]
+    assert standard.track_spectrum() is standard.TRACK_SPECTRA["german-high"]
 
 
 @pytest.mark.parametrize("bad", ["average", "FRA-1", "fra-7", "", None, [1e-6], True])
 def test_track_spectrum_bad(bad):
     with pytest.raises(InputError) as info:
-        track.track_spectrum(bad)
+        standard.track_spectrum(bad)
     assert info.value.name == "track"
     assert info.value.value == bad
     if isinstance(bad, str):
         assert "poor, good, german-low, german-high, fra-1" in info.value.rule
     with pytest.raises(InputError, match="track_A"):
-        track.track_spectrum(-1.0)
+        standard.track_spectrum(-1.0)
 
 
 @pytest.mark.parametrize(
@@ -270,19 +271,19 @@ def test_track_spectrum_bad(bad):
 def test_ore_b176_bad(kwargs, name):
     args = {"A": 1e-6} | kwargs
     with pytest.raises(InputError) as info:
-        track.ore_b176(**args)
+        standard.ore_b176(**args)
     assert info.value.name == name
 
 
 def test_spectra_are_immutable():
-    spec = track.TRACK_SPECTRA["german-high"]
+    spec = standard.TRACK_SPECTRA["german-high"]
     with pytest.raises(AttributeError):
         spec.name = "x"
     with pytest.raises(TypeError):
         spec.parameters["A"] = 1.0
     with pytest.raises(TypeError):
-        track.TRACK_SPECTRA["mine"] = spec
+        standard.TRACK_SPECTRA["mine"] = spec
     d = spec.to_dict()
     assert d["method"] == "covariance"
     assert d["poles"] == [-0.8246, -0.0206]
-    assert track.TRACK_SPECTRA["fra-1"].to_dict()["poles"] is None
+    assert standard.TRACK_SPECTRA["fra-1"].to_dict()["poles"] is None

@@ -28,20 +28,23 @@ from railss.covariance.spectral import (
 )
 from railss.errors import InputError
 from railss.model.eom import carbody_shape
-from railss.ride.comfort_index import comfort, comfort_profile
+from railss.ride.comfort_index import comfort
+from railss.ride.comfort_profile import comfort_profile
 from railss.ride.measured_comfort import measured_comfort
 from railss.studies.sweep import sweep
 from railss.timedomain.run import simulate
 from railss.timedomain.scatter import predicted_scatter
+from railss.track.estimate import estimate_track
 from railss.track.excitation import (
     estimated_spectrum,
     shaping_factor,
     shaping_matrices,
     temporal_density,
 )
-from railss.track.measured import MeasuredTrack, estimate_track
+from railss.track.measured import MeasuredTrack
 from railss.track.sampled import measured_axle_inputs, random_profile, sample_profile
-from railss.track.spectra import TRACK_SPECTRA, ore_b176, shaping_abcd, temporal_psd, track_spectrum
+from railss.track.spectra import shaping_abcd, temporal_psd
+from railss.track.standard import TRACK_SPECTRA, ore_b176, track_spectrum
 from railss.vehicle.params import Vehicle
 
 A_POOR = 1.080e-6  # paper, section 3.1

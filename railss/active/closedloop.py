@@ -35,8 +35,9 @@ from ..errors import InputError
 from ..model.eom import check_model, model_bending
 from ..model.statespace import point_signal
 from ..standards.weighting import check_standard, wab_poles_residues, wab_response
+from ..vehicle.argument import as_vehicle
 from ..vehicle.carbody import POINT_NAMES
-from ..vehicle.params import Vehicle, as_vehicle
+from ..vehicle.params import Vehicle
 from .plant import PIVOT_SIGNALS, SECONDARY_ACTUATORS, plant_matrices
 
 __all__ = ["ClosedLoop", "closed_loop", "controller_matrices", "loop_response"]

@@ -35,8 +35,9 @@ if TYPE_CHECKING:
 from ..errors import InputError
 from ..io.inputfile import read_input
 from ..model.statespace import point_signal
+from ..vehicle.argument import as_vehicle
 from ..vehicle.carbody import carbody_points
-from ..vehicle.params import Vehicle, as_vehicle
+from ..vehicle.params import Vehicle
 from .plant import PIVOT_SIGNALS, SECONDARY_ACTUATORS, actuator_points
 
 __all__ = [

@@ -41,17 +41,13 @@ if TYPE_CHECKING:
     import control as ct
 
 from ..errors import InputError
-from ..model.eom import (
-    EquationsOfMotion,
-    antisymmetric_model,
-    model_bending,
-    physical_model,
-    symmetric_model,
-)
+from ..model.eom import EquationsOfMotion, model_bending, physical_model
+from ..model.pm import antisymmetric_model, symmetric_model
 from ..model.statespace import first_order, point_signal
+from ..vehicle.argument import as_vehicle
 from ..vehicle.beam import beam_modes
 from ..vehicle.carbody import carbody_points, carbody_shape
-from ..vehicle.params import Vehicle, as_vehicle
+from ..vehicle.params import Vehicle
 
 __all__ = [
     "PIVOT_SIGNALS",

@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from ..errors import InputError
-from ..io.output import check_figure_path, save_figure
+from ..io.figure import check_figure_path, save_figure
 from .common import (
     POINT_OPTIONS,
     add_model_option,

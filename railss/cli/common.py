@@ -13,15 +13,8 @@ import numpy as np
 
 from ..engine import Engine
 from ..errors import InputError
-from ..track.spectra import (
-    MAX_SPEED_KMH,
-    MIN_SPEED_KMH,
-    TRACK_ALIASES,
-    TRACK_SPECTRA,
-    check_speed,
-    track_constant,
-    track_spectrum,
-)
+from ..track.spectra import MAX_SPEED_KMH, MIN_SPEED_KMH, check_speed, track_constant
+from ..track.standard import TRACK_ALIASES, TRACK_SPECTRA, track_spectrum
 from ..vehicle.modaldata import MAX_BENDING, BeamCarbody, read_modal_file
 from ..vehicle.paramfile import merge_settings, read_values, read_vehicle
 from ..vehicle.params import Vehicle

@@ -21,7 +21,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if args.plot is not None:  # an empty path is an error, not "no plot"
-        from ..io.output import check_figure_path
+        from ..io.figure import check_figure_path
 
         check_figure_path(args.plot, "--plot")
     result = modal_analysis(vehicle_from(args), args.model)
@@ -41,7 +41,7 @@ def _save_plot(result, path: str) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ..io.output import save_figure
+    from ..io.figure import save_figure
 
     fig = np.atleast_1d(result.plot())[0].figure
     try:

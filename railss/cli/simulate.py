@@ -8,13 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..io.output import (
-    atomic_path,
-    check_figure_path,
-    check_output_file,
-    output_errors,
-    save_figure,
-)
+from ..io.figure import check_figure_path, save_figure
+from ..io.output import atomic_path, check_output_file, output_errors
 from ..timedomain.run import DEFAULT_SAMPLE_RATE, MAX_STEPS, simulate
 from .common import (
     add_model_option,

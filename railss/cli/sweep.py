@@ -211,7 +211,7 @@ def _actuator_csv(result, actuators) -> str:
 
 
 def _plot(result, actuators, path: str) -> None:
-    from ..io.output import save_figure
+    from ..io.figure import save_figure
 
     if actuators is None:
         ax = result.plot()
@@ -241,7 +241,7 @@ def run(args: argparse.Namespace) -> int:
     if args.csv is not None:  # before the sweep: a bad name must not cost the whole run
         check_output_file(args.csv, "--csv")
     if args.plot is not None:
-        from ..io.output import check_figure_path
+        from ..io.figure import check_figure_path
 
         check_figure_path(args.plot, "--plot")
     engine = engine_from(args, progress=(not args.json) and sys.stderr.isatty())

@@ -59,11 +59,12 @@ def run(args: argparse.Namespace) -> int:
     int
         The exit status, 0.
     """
-    from ..track.measured import estimate_track, read_track
+    from ..track.estimate import estimate_track
+    from ..track.measured import read_track
 
     segment = _segment(args.segment)
     if args.plot is not None:
-        from ..io.output import check_figure_path
+        from ..io.figure import check_figure_path
 
         check_figure_path(args.plot, "--plot")
     track = read_track(args.file, option="FILE", vehicle=vehicle_from(args))
@@ -83,7 +84,7 @@ def _save_plot(estimate, path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io.output import save_figure
+    from ..io.figure import save_figure
 
     fig = estimate.plot().figure
     try:

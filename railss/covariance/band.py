@@ -14,8 +14,10 @@ from ..model.eom import check_model
 from ..standards.indices import GBT5599_BAND
 from ..standards.weighting import check_standard
 from ..track.excitation import axle_offsets, temporal_density, wave_numbers
-from ..track.spectra import check_speed, track_spectrum
-from ..vehicle.params import Vehicle, as_vehicle
+from ..track.spectra import check_speed
+from ..track.standard import track_spectrum
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
 from .spectral import SpectralModel, spectral_model
 
 __all__ = ["band_covariance", "band_covariance_model"]

@@ -12,7 +12,7 @@ import numpy as np
 from ..errors import InputError
 from ..standards.weighting import wab_response
 from ..track.excitation import axle_offsets, temporal_density, wave_numbers
-from ..track.spectra import track_spectrum
+from ..track.standard import track_spectrum
 from .spectral import SpectralModel
 
 __all__ = ["covariance_integral"]

@@ -42,7 +42,8 @@ from ..model.poles import stack_poles
 from ..model.statespace import first_order
 from ..standards.weighting import wab_abcd, wab_poles_residues
 from ..track.excitation import axle_offsets, shaping_factor, shaping_matrices
-from ..vehicle.params import Vehicle, as_vehicle
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
 
 __all__ = [
     "SpectralModel",

@@ -38,7 +38,8 @@ if TYPE_CHECKING:
 
 from ..errors import InputError
 from ..ride.comfort_index import n_mv
-from ..vehicle.params import Vehicle, as_vehicle
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
 from .pade import design_plant_matrices
 
 __all__ = [

@@ -35,8 +35,9 @@ from ..ride.comfort_index import n_mv
 from ..standards.weighting import wab_abcd
 from ..track.excitation import axle_offsets, shaping_matrices
 from ..track.spectra import check_speed
+from ..vehicle.argument import as_vehicle
 from ..vehicle.carbody import carbody_points, carbody_shape
-from ..vehicle.params import Vehicle, as_vehicle
+from ..vehicle.params import Vehicle
 
 __all__ = ["design_plant", "design_plant_matrices", "pade_abcd", "pade_n_mv", "pade_system"]
 

@@ -33,21 +33,20 @@ __all__ = [
     "atomic_dir",
     "atomic_path",
     "check_dir_target",
-    "check_figure_path",
     "check_output_dir",
     "check_output_file",
     "output_errors",
-    "save_figure",
     "write_atomic",
 ]
 
 FIGURE_FORMATS = ("png", "pdf", "svg", "eps", "ps", "jpg", "jpeg", "tif", "tiff")
-"""Figure formats that :func:`save_figure` accepts (from the file suffix)."""
+"""Figure formats that :func:`~railss.io.figure.save_figure` accepts (from the file suffix)."""
 
 RASTER_FORMATS = ("png", "jpg", "jpeg", "tif", "tiff")  # drawn into a width x height x 4 buffer
 
 MAX_RASTER_PIXELS = 50_000_000
-"""Largest raster figure :func:`save_figure` draws (50 Mpixel, a 200 MB buffer)."""
+"""Largest raster figure :func:`~railss.io.figure.save_figure` draws (50 Mpixel, a 200 MB
+buffer)."""
 
 _KINDS = {stat.S_IFLNK: "a symbolic link (railss does not write through links)",
           stat.S_IFDIR: "a directory", stat.S_IFCHR: "a character device",
@@ -269,94 +268,6 @@ def output_errors(option: str, path: str | os.PathLike) -> Iterator[None]:
         raise OutputPathError(
             option, os.fsdecode(os.fspath(path)), f"cannot be written: {reason}"
         ) from exc
-
-
-def check_figure_path(path: str | os.PathLike, option: str = "path") -> str:
-    """Check, before any work, that a figure can be written at ``path``.
-
-    The suffix must be one of :data:`FIGURE_FORMATS` and the rules of
-    :func:`check_output_file` hold.
-
-    Parameters
-    ----------
-    path : path
-        The figure file.
-    option : str
-        The option (or argument) named in errors.
-
-    Returns
-    -------
-    str
-        The format (the suffix without its dot, lower case).
-
-    """
-    check_output_file(path, option)
-    fmt = Path(path).suffix[1:].lower()
-    if fmt not in FIGURE_FORMATS:
-        rule = f"must end in a figure suffix ({', '.join(f'.{k}' for k in FIGURE_FORMATS)})"
-        raise InputError(option, os.fsdecode(os.fspath(path)), rule)
-    return fmt
-
-
-def _check_raster(fig, fmt: str, dpi) -> None:
-    """Refuse a raster figure whose pixel buffer would exceed :data:`MAX_RASTER_PIXELS`."""
-    if fmt not in RASTER_FORMATS:
-        return
-    if dpi is None or dpi == "figure":
-        dpi = fig.get_dpi()
-    width, height = fig.get_size_inches()
-    pixels = float(width) * float(height) * float(dpi) ** 2
-    if not pixels <= MAX_RASTER_PIXELS:
-        raise InputError(
-            "dpi",
-            dpi,
-            f"gives a {width:g} x {height:g} in figure of {pixels / 1e6:.3g} Mpixel; "
-            f"at most {MAX_RASTER_PIXELS / 1e6:g} Mpixel",
-        )
-
-
-def save_figure(
-    fig, path: str | os.PathLike, *, format: str | None = None, option: str | None = None, **kw
-) -> Path:
-    """Save a matplotlib figure to ``path`` whole or not at all.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure (not closed here).
-    path : path
-        Target file; its suffix gives the format unless ``format`` is given.
-    format : {'png', 'pdf', 'svg'}, optional
-        Passed to ``savefig`` explicitly (the temporary file has another suffix).
-    option : str, optional
-        When given, an :class:`OSError` while writing becomes an
-        :class:`~railss.errors.InputError` naming this option and the path.
-    **kw
-        Further ``savefig`` arguments, e.g. ``dpi``.
-
-    Returns
-    -------
-    Path
-        ``path``.
-
-    Raises
-    ------
-    InputError
-        For an unknown format, a raster image above :data:`MAX_RASTER_PIXELS`
-        (named ``dpi``) or a target that cannot be written.
-    """
-    fmt = (format or Path(path).suffix.lstrip(".")).lower()
-    if fmt not in FIGURE_FORMATS:
-        raise InputError(
-            option or "path",
-            os.fsdecode(os.fspath(path)),
-            f"must end in .{', .'.join(FIGURE_FORMATS)}",
-        )
-    _check_raster(fig, fmt, kw.get("dpi"))
-    guard = output_errors(option, path) if option else contextlib.nullcontext()
-    with guard, atomic_path(path, option=option or "path") as tmp:
-        fig.savefig(tmp, format=fmt, **kw)
-    return Path(path)
 
 
 def check_output_dir(out: str | os.PathLike, option: str = "out_dir") -> None:

@@ -18,8 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..vehicle.argument import as_vehicle
 from ..vehicle.carbody import carbody_labels, carbody_symmetries
-from ..vehicle.params import Vehicle, as_vehicle
+from ..vehicle.params import Vehicle
 from .eom import physical_model
 from .statespace import first_order
 

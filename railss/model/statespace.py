@@ -25,15 +25,10 @@ import numpy as np
 if TYPE_CHECKING:
     import control as ct
 
-from ..vehicle.params import Vehicle, as_vehicle
-from .eom import (
-    EquationsOfMotion,
-    antisymmetric_model,
-    carbody_points,
-    carbody_shape,
-    physical_model,
-    symmetric_model,
-)
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
+from .eom import EquationsOfMotion, carbody_points, carbody_shape, physical_model
+from .pm import antisymmetric_model, symmetric_model
 
 __all__ = ["first_order", "output_rows", "pm_systems", "point_signal", "vehicle_system"]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..track.spectra import TRACK_SPECTRA
+from ..track.standard import TRACK_SPECTRA
 from .style import new_axes
 
 __all__ = ["plot_estimate", "plot_spectra"]

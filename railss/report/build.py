@@ -32,11 +32,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..io.output import atomic_dir, check_dir_target, output_errors, save_figure
+from ..io.figure import save_figure
+from ..io.output import atomic_dir, check_dir_target, output_errors
 from ..model.eom import POINT_NAMES
 from ..model.modal import modal_analysis
 from ..ride.bands import band_breakdown
-from ..ride.comfort_index import ComfortResult, comfort, comfort_profile
+from ..ride.comfort_index import ComfortResult, comfort
+from ..ride.comfort_profile import comfort_profile
 from ..ride.frequency import (
     acceleration_response,
     axle_response,
@@ -46,8 +48,9 @@ from ..ride.frequency import (
 )
 from ..track.excitation import track_A
 from ..track.spectra import check_speed
-from ..track.spectra import track_spectrum as resolve_track
-from ..vehicle.params import Vehicle, as_vehicle
+from ..track.standard import track_spectrum as resolve_track
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
 from .html import GENERATOR, report_html
 
 __all__ = ["ReportData", "compute_report", "write_report"]

@@ -33,7 +33,8 @@ from ..errors import InputError
 from ..model.eom import check_model
 from ..model.modal import ModalResult, modal_analysis
 from ..standards.indices import INDICES, check_index
-from ..vehicle.params import Vehicle, as_vehicle
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
 from .spectrum import ComfortSpectrum, _pandas, comfort_spectrum
 
 __all__ = [

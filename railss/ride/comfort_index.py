@@ -31,8 +31,6 @@ same method, exactly.  The result objects are in :mod:`railss.ride.comfort_resul
 from __future__ import annotations
 
 import itertools
-import math
-import numbers
 from collections.abc import Iterable, Sequence
 from functools import lru_cache
 
@@ -42,7 +40,7 @@ from ..active.closedloop import closed_loop
 from ..active.loopbatch import loop_covariance_batch
 from ..active.loopcov import actuator_rows
 from ..covariance.batched import covariances, rowwise_product
-from ..covariance.profile import point_variances, variance_max
+from ..covariance.profile import point_variances
 from ..covariance.spectral import SpectralModel, spectral_model
 from ..engine import Engine
 from ..errors import InputError
@@ -50,15 +48,11 @@ from ..model.eom import carbody_points, carbody_shape, check_model, model_bendin
 from ..standards.indices import INDICES, _check_duration, check_indices
 from ..standards.weighting import check_standard
 from ..track.excitation import track_A
-from ..track.spectra import as_speeds, check_speed, track_spectrum
-from ..vehicle.params import Vehicle, as_vehicle
-from .comfort_result import (
-    COMFORT_COLUMNS,
-    ComfortResult,
-    ComfortRow,
-    IndexProfile,
-    ProfileResult,
-)
+from ..track.spectra import as_speeds, check_speed
+from ..track.standard import track_spectrum
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
+from .comfort_result import COMFORT_COLUMNS, ComfortResult, ComfortRow
 from .comfort_result import _data_frame as _data_frame  # railss.studies.result uses it
 
 __all__ = [
@@ -67,14 +61,10 @@ __all__ = [
     "PHI_95",
     "ComfortResult",
     "ComfortRow",
-    "IndexProfile",
-    "ProfileResult",
     "carbody_covariance",
     "comfort",
-    "comfort_profile",
     "model_error",
     "n_mv",
-    "profile_max",
 ]
 
 PHI_95 = 1.6448536269514722
@@ -362,154 +352,3 @@ def _comfort_chunk(options: tuple, work: Sequence[tuple[str, float]]) -> list[Co
         )  # fmt: skip
         rows.extend(result.rows)
     return rows
-
-
-def profile_max(
-    vehicle: Vehicle, model: str, Sigma: np.ndarray, *, n_points: int = 265
-) -> tuple[np.ndarray, np.ndarray]:
-    """Location and value of the maximum of N_MV(x) along the carbody, per Σ.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    model : {'flexible', 'rigid'}
-        The model that Σ belongs to.
-    Sigma : ndarray, shape (nc, nc) or (n, nc, nc)
-        Covariances of the weighted carbody-coordinate accelerations, e.g. from
-        :func:`railss.covariance.batched.covariance_batch` at n speeds.
-    n_points : int
-        Grid points on [0, L] from which the maximum is refined.
-
-    Returns
-    -------
-    x_max : ndarray, shape (n,)
-        Distance of the maximum from the front end, m.
-    N_max : ndarray, shape (n,)
-        The maximum of N_MV(x) (eq. 29).
-    """
-    vehicle = as_vehicle(vehicle)
-    n_points = _check_n_points(n_points)
-    S = np.asarray(Sigma, dtype=float)
-    S = S[None] if S.ndim == 2 else S
-    x = np.linspace(0.0, vehicle.L, n_points)
-    _, x_max, f_max = variance_max(vehicle, model_bending(model, vehicle), S, x)
-    return x_max, n_mv(f_max)
-
-
-def profile_from_covariance(
-    vehicle: Vehicle, S: np.ndarray, n_bending: int, x: np.ndarray
-) -> tuple[np.ndarray, float, float]:
-    """N_MV(x) from a carbody covariance, and the located maximum (x_max, N_max).
-
-    The variance is a quadratic form in the mode shapes, evaluated on the grid
-    ``x`` and refined off it by Newton's method on its derivative (see
-    :func:`profile_max`).
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-        The vehicle whose mode shapes (eq. 2) map Σ to positions.
-    S : ndarray, shape (nc, nc)
-        Covariance of the carbody coordinates (:func:`carbody_covariance`).
-    n_bending : int
-        Bending modes in ``S`` (0 for the rigid carbody).
-    x : ndarray
-        Grid of positions from the front end, m, increasing.
-
-    Returns
-    -------
-    N_MV : ndarray
-        N_MV (eq. 29) on the grid.
-    x_max : float
-        Position of the maximum, m (refined off the grid).
-    N_max : float
-        The maximum of N_MV(x).
-    """
-    x = np.asarray(x, dtype=float)
-    grid, x_max, f_max = variance_max(vehicle, n_bending, np.asarray(S)[None], x)
-    return n_mv(grid[0]), float(x_max[0]), float(n_mv(f_max[0]))
-
-
-def _check_n_points(n_points) -> int:
-    if (
-        isinstance(n_points, bool)
-        or not isinstance(n_points, numbers.Real)
-        or not math.isfinite(n_points)
-        or int(n_points) != n_points
-        or not 3 <= n_points <= 1_000_000
-    ):
-        raise InputError("n_points", n_points, "must be a whole number from 3 to 1000000")
-    return int(n_points)
-
-
-def comfort_profile(
-    vehicle: Vehicle | None = None,
-    speed_kmh: float = 250.0,
-    *,
-    model: str = "flexible",
-    n_points: int = 265,
-    track="poor",
-    method: str = "covariance",
-    standard: str = "en12299",
-    index: str | Iterable[str] = "nmv",
-    duration: float | None = None,
-    controller=None,
-) -> ProfileResult:
-    """N_MV(x) along the whole carbody, and its maximum (the true critical point).
-
-    Parameters
-    ----------
-    vehicle : Vehicle, optional
-        Defaults to Table 1.
-    speed_kmh : float
-        Running speed, km/h.
-    model : {'flexible', 'rigid'}
-        Carbody model.
-    n_points : int
-        Grid points on [0, L] (the maximum is refined off the grid).
-    track, method, standard, controller
-        As for :func:`comfort`.
-    index : str or iterable of str
-        Comfort indices, as for :func:`comfort`: each other than ``nmv`` is
-        profiled through its own weighting, with its own maximum
-        (``result.indices[name]``, :meth:`ProfileResult.maximum`).
-    duration : float, optional
-        Run length T, s, of the vibration dose value; giving it adds ``vdv``.
-
-    Returns
-    -------
-    ProfileResult
-        N_MV on the grid and its refined maximum, and the same for each other index.
-    """
-    vehicle = as_vehicle(vehicle)
-    n_points = _check_n_points(n_points)
-    standard = check_standard(standard)
-    names, duration = _resolve_indices(index, duration)
-    x = np.linspace(0.0, vehicle.L, n_points)
-    nb = model_bending(model, vehicle)
-    profiles = {}
-    for w in _weightings(standard, names):
-        if controller is not None:
-            cl, V = (
-                closed_loop(vehicle, model, controller, standard=w),
-                check_speed(speed_kmh) / 3.6,
-            )
-            S = loop_covariance_batch(cl, V, track, _check_method(method))[0][0]
-        else:
-            S = carbody_covariance(
-                vehicle, speed_kmh, model=model, track=track, method=method, standard=w
-            )
-        profiles[w] = profile_from_covariance(vehicle, S, nb, x)
-    N, x_max, N_max = profiles[standard]
-    indices = {}
-    for name in names:
-        if name == "nmv":
-            continue
-        N_w, x_w, N_w_max = profiles[INDICES[name].weighting]
-        # every index is increasing in σ = N_MV / (6 Φ⁻¹(0.95)), so it peaks where σ does
-        sigma, sigma_max = N_w / (6 * PHI_95), N_w_max / (6 * PHI_95)
-        value = INDICES[name].value
-        indices[name] = IndexProfile(
-            name, value(sigma, duration), x_w, float(value(sigma_max, duration))
-        )
-    return ProfileResult(float(speed_kmh), model, x, N, x_max, N_max, indices)

@@ -51,12 +51,14 @@ import numpy as np
 
 from ..covariance.spectral import SpectralModel, spectral_model
 from ..errors import InputError
-from ..model.eom import carbody_points, carbody_shape, check_model, model_bending, pm_transform
+from ..model.eom import carbody_points, carbody_shape, check_model, model_bending
+from ..model.pm import pm_transform
 from ..model.statespace import point_signal
 from ..standards.weighting import check_standard, wab_response
 from ..track.excitation import axle_offsets, temporal_density
 from ..track.spectra import check_speed
-from ..vehicle.params import Vehicle, as_vehicle
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
 
 __all__ = [
     "EXCITATION_MODES",

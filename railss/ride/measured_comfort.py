@@ -23,9 +23,11 @@ from dataclasses import dataclass
 
 from ..active.loopcov import actuator_table
 from ..errors import InputError
+from ..track.estimate import TrackEstimate, estimate_track
 from ..track.excitation import estimated_spectrum
-from ..track.measured import MeasuredTrack, TrackEstimate, estimate_track
-from ..vehicle.params import Vehicle, as_vehicle
+from ..track.measured import MeasuredTrack
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
 from .comfort_index import COMFORT_COLUMNS, ComfortResult, comfort
 
 __all__ = ["MEASURED_COLUMNS", "MeasuredComfortResult", "measured_comfort"]

@@ -28,8 +28,10 @@ import numpy as np
 from ..errors import InputError
 from ..standards.weighting import check_standard, wab_poles_residues, wab_response
 from ..track.excitation import temporal_density, track_A, wave_numbers
-from ..track.spectra import OMEGA_C, OMEGA_R, track_spectrum
-from ..vehicle.params import Vehicle, as_vehicle
+from ..track.spectra import OMEGA_C, OMEGA_R
+from ..track.standard import track_spectrum
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
 from .comfort_index import n_mv
 from .frequency import _frequencies, _points, _spectral, _speed, filtered_accelerations
 

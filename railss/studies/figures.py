@@ -26,8 +26,10 @@ import numpy as np
 
 from ..covariance.spectral import spectral_model
 from ..errors import InputError
-from ..io.output import atomic_dir, check_dir_target, output_errors, save_figure
-from ..vehicle.params import Vehicle, as_vehicle
+from ..io.figure import save_figure
+from ..io.output import atomic_dir, check_dir_target, output_errors
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle
 from .sweep import sweep
 
 __all__ = [

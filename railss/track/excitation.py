@@ -26,8 +26,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..vehicle.params import Vehicle
-from .measured import TrackEstimate
-from .spectra import TrackSpectrum, track_spectrum
+from .estimate import TrackEstimate
+from .standard import TrackSpectrum, track_spectrum
 
 __all__ = [
     "EstimatedSpectrum",

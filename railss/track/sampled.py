@@ -21,7 +21,7 @@ from ..errors import InputError
 from ..vehicle.params import Vehicle
 from .excitation import axle_offsets, shaping_factor, track_A
 from .measured import MeasuredTrack
-from .spectra import TrackSpectrum, track_spectrum
+from .standard import TrackSpectrum, track_spectrum
 
 __all__ = [
     "TrackProfile",

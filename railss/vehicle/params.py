@@ -27,9 +27,7 @@ __all__ = [
     "RANGE_FACTOR",
     "Vehicle",
     "as_real",
-    "as_vehicle",
     "parameter_range",
-    "table1",
 ]
 
 RANGE_FACTOR = 100.0
@@ -481,39 +479,3 @@ def parameter_doc(name: str) -> str:
         if f.name == name:
             return f.metadata["doc"]
     raise ParameterError(name, name, f"is not a parameter; known: {_known()}")
-
-
-def as_vehicle(vehicle: Vehicle | None) -> Vehicle:
-    """The vehicle argument of the public functions: ``None`` means Table 1.
-
-    Parameters
-    ----------
-    vehicle : Vehicle or None
-        The argument as given.
-
-    Returns
-    -------
-    Vehicle
-        ``vehicle`` itself, or the Table 1 vehicle for ``None``.
-
-    Raises
-    ------
-    InputError
-        ``vehicle`` is neither ``None`` nor a :class:`Vehicle`.
-    """
-    if vehicle is None:
-        return Vehicle()
-    if not isinstance(vehicle, Vehicle):
-        raise InputError("vehicle", vehicle, "must be a railss.Vehicle")
-    return vehicle
-
-
-def table1() -> Vehicle:
-    """The paper's reference vehicle (Table 1).
-
-    Returns
-    -------
-    Vehicle
-        ``Vehicle()``, every parameter at its Table 1 value.
-    """
-    return Vehicle()
