@@ -30,13 +30,15 @@ import time
 import control as ct
 import numpy as np
 
-from railss.active import closedloop
 from railss.active.closedloop import closed_loop
 from railss.active.loopbatch import loop_covariance_batch
 from railss.active.loopcov import loop_covariances, loop_integral
 from railss.covariance.batched import covariance_batch
+from railss.covariance.spectral import spectral_model
 from railss.model.eom import carbody_points, carbody_shape
-from railss.ride.comfort_index import _prepared, comfort
+from railss.model.memo import MEMO
+from railss.model.prepared import prepare
+from railss.ride.comfort_index import comfort
 from railss.vehicle.params import Vehicle
 
 A = 1.08e-6
@@ -71,12 +73,12 @@ def controllers() -> dict[str, ct.StateSpace]:
 
 
 def passive_fresh(v, speeds, model):
-    _prepared.cache_clear()  # the vehicle's decomposition and tables made again
+    MEMO.clear()  # the vehicle's prepared model, decomposition and tables made again
     comfort(v, speeds, models=model)
 
 
 def loop_fresh(v, speeds, model, K):
-    closedloop._CACHE.clear()  # the closed loop built in the call
+    prepare(v, model).__dict__.pop("_derived", None)  # the closed loops kept on it: built again
     comfort(v, speeds, models=model, controller=K)
 
 
@@ -132,7 +134,7 @@ def main() -> None:
     print("the covariance alone, footing (a): covariance_batch | loop_covariance_batch:")
     V = speeds / 3.6
     for model in ("flexible", "rigid"):
-        sm = _prepared(v, model, "en12299")
+        sm = spectral_model(v, model, "en12299")
         fns = {"passive": lambda sm=sm: covariance_batch(sm, V, A)}
         for name, K in ks.items():
             cl = closed_loop(v, model, K)

@@ -1,6 +1,10 @@
 """Benchmark of the comfort index: batched speeds, vehicle preparation, profile maximum, CLI.
 
-Run: ``python benchmarks/comfort.py``.  Prints its figures; nothing is asserted.
+Run: ``python benchmarks/comfort.py [--base DIR]``.  Prints its figures; nothing is asserted.
+With ``--base DIR`` (a checkout of an earlier commit, e.g.
+``git worktree add --detach /tmp/base main~3``) the first table puts
+``railss.comfort`` of that checkout next to this one's, both timed in this run
+(the base in a subprocess with ``PYTHONPATH=DIR``, in turns with this one).
 
 Times are CPU seconds of this process (``time.process_time``, best of several
 runs) with one BLAS thread, so that other work on a shared machine inflates
@@ -16,6 +20,8 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # before numpy is imported
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import argparse
+import json
 import subprocess
 import sys
 import time
@@ -25,10 +31,11 @@ from scipy.optimize import minimize_scalar
 
 from railss.covariance.batched import covariance_batch
 from railss.covariance.integral import covariance_integral
-from railss.covariance.spectral import covariance_residue, spectral_model
+from railss.covariance.spectral import covariance_residue, spectral_model, spectral_of
 from railss.covariance.stacked import stack_prepare
 from railss.model.eom import carbody_points, carbody_shape, model_bending
-from railss.ride.comfort_index import ComfortRow, _prepared, comfort, n_mv
+from railss.model.prepared import new_model
+from railss.ride.comfort_index import ComfortRow, comfort, n_mv
 from railss.ride.comfort_profile import profile_max
 from railss.track.spectra import check_speed
 from railss.vehicle.params import Vehicle
@@ -48,7 +55,7 @@ def cpu(fn, repeat=7):
 
 def comfort_one_speed(vehicle, speeds, model):
     """The rows of comfort() by the one-speed path: a loop over the speeds."""
-    sm = _prepared(vehicle, model, "en12299")  # prepared once, as comfort() does
+    sm = spectral_model(vehicle, model, "en12299")  # prepared once, as comfort() does
     points = carbody_points(vehicle)
     phi = carbody_shape(vehicle, [p[1] for p in points], model_bending(model, vehicle))
     rows = []
@@ -79,7 +86,57 @@ def refined_max_scalar(vehicle, S, nb, x):
     return (float(res.x), -res.fun) if -res.fun > v[i] else (float(x[i]), v[i])
 
 
+# timed the same way in this process and, for --base, in a subprocess on the base checkout
+_TIMING = """
+import os, json, sys, time
+import numpy as np
+import railss
+v = railss.Vehicle()
+out = {}
+for model in ("flexible", "rigid"):
+    for n in (1, 1000):
+        speeds = np.linspace(1.0, 500.0, n) if n > 1 else np.array([250.0])
+        railss.comfort(v, speeds, models=model)
+        best = float("inf")
+        for _ in range(21 if n == 1 else 7):
+            t = time.process_time()
+            railss.comfort(v, speeds, models=model)
+            best = min(best, time.process_time() - t)
+        out[f"{model} {n}"] = best / n * 1e6
+print(json.dumps(out))
+"""
+
+
+def comfort_timings(path: str) -> dict:
+    """µs per (speed, model) of ``railss.comfort`` of the checkout at ``path``."""
+    env = {**os.environ, "PYTHONPATH": path}
+    run = subprocess.run(
+        [sys.executable, "-c", _TIMING], env=env, check=True, capture_output=True, text=True
+    )
+    return json.loads(run.stdout)
+
+
+def side_by_side(base: str, rounds: int = 3) -> None:
+    """``railss.comfort`` here and at ``base``, best of ``rounds`` alternating runs."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    old, new = {}, {}
+    for _ in range(rounds):
+        for path, into in ((base, old), (here, new)):
+            for key, value in comfort_timings(path).items():
+                into[key] = min(into.get(key, float("inf")), value)
+    print(f"comfort(), 3 points, us per (speed, model): base {base} | this checkout | ratio")
+    for key in old:
+        model, n = key.split()
+        print(f"  {model:8s} {int(n):5d} speeds: {old[key]:8.2f} | {new[key]:8.2f} | "
+              f"{old[key] / new[key]:5.2f}x")  # fmt: skip
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--base", help="a checkout of the earlier code to time side by side")
+    args = parser.parse_args()
+    if args.base:
+        side_by_side(args.base)
     v = Vehicle()
     print("comfort(), 3 points, us per (speed, model): batched | one-speed path | ratio")
     for model in ("flexible", "rigid"):
@@ -98,7 +155,7 @@ def main() -> None:
 
         def prepare(m=model):
             for w in vehicles:
-                spectral_model(w, m).batch_tables  # noqa: B018
+                spectral_of(new_model(w, m)).batch_tables  # noqa: B018
 
         print(f"  {model:8s} {cpu(prepare, repeat=3) / len(vehicles) * 1e3:.3f} ms")
     print("  stacked, 256 vehicles of one geometry (as in a sweep batch), ms per vehicle")

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from railss.covariance.batched import _PAIR_J, _PAIR_K, _PAIR_LAG, covariance_batch, fallback_speeds
+from railss.covariance.batched import covariance_batch, fallback_speeds
+from railss.covariance.tables import _PAIR_J, _PAIR_K, _PAIR_LAG
 from railss.covariance.profile import _shape_rows
 from railss.covariance.spectral import (
     _GAP,

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
 
 from ..covariance.spectral import _GAP, _min_gap
 from ..errors import InputError
-from ..model.eom import check_model, model_bending
+from ..model.prepared import PreparedModel, prepare
 from ..model.statespace import point_signal
 from ..standards.weighting import check_standard, wab_poles_residues, wab_response
 from ..vehicle.argument import as_vehicle
@@ -40,7 +40,7 @@ from ..vehicle.carbody import POINT_NAMES
 from ..vehicle.params import Vehicle
 from .plant import PIVOT_SIGNALS, SECONDARY_ACTUATORS, plant_matrices
 
-__all__ = ["ClosedLoop", "closed_loop", "controller_matrices", "loop_response"]
+__all__ = ["ClosedLoop", "closed_loop", "closed_loop_of", "controller_matrices", "loop_response"]
 
 _POINT = re.compile(r"^(w|v|acc)_(.+)$")
 
@@ -319,27 +319,36 @@ def closed_loop(
         loop ``I - D_K D_F``, or a closed loop that is not asymptotically
         stable (the pole).
     """
-    vehicle = as_vehicle(vehicle)
-    model = check_model(model)
+    return closed_loop_of(prepare(as_vehicle(vehicle), model), controller, standard=standard)
+
+
+def closed_loop_of(prepared: PreparedModel, controller, *, standard: str = "en12299") -> ClosedLoop:
+    """The closed loop of :func:`closed_loop` on a prepared model, kept on it.
+
+    Parameters
+    ----------
+    prepared : PreparedModel
+        The vehicle and model (:func:`railss.model.prepared.prepare`).
+    controller, standard
+        As for :func:`closed_loop`.
+
+    Returns
+    -------
+    ClosedLoop
+        The same object for every call with this prepared model, weighting and
+        controller realization (kept by :meth:`~railss.model.memo.Derived.derived`).
+    """
     standard = check_standard(standard)
     realization = controller_matrices(controller)
-    key = (vehicle, model, standard, *realization[4:], *(a.tobytes() for a in realization[:4]))
+    key = ("closed_loop", standard, *realization[4:], *(a.tobytes() for a in realization[:4]))
     key += tuple(a.shape for a in realization[:4])
-    if key not in _CACHE:
-        if len(_CACHE) >= _CACHE_SIZE:
-            _CACHE.pop(next(iter(_CACHE)))
-        _CACHE[key] = _close(vehicle, model, standard, *realization)
-    return _CACHE[key]
+    return prepared.derived(key, lambda: _close(prepared, standard, *realization))
 
 
-_CACHE: dict = {}
-_CACHE_SIZE = 64  # closed loops kept, keyed by vehicle, model, weighting and K's realization
-
-
-def _close(vehicle, model, standard, Ak, Bk, Ck, Dk, k_in, k_out) -> ClosedLoop:
+def _close(prepared, standard, Ak, Bk, Ck, Dk, k_in, k_out) -> ClosedLoop:
     """The closed loop of :func:`closed_loop` for a checked controller realization."""
+    vehicle, model, nb = prepared.vehicle, prepared.model, prepared.n_bending
     at, xs, act_x = _wiring(vehicle, k_in, k_out)
-    nb = model_bending(model, vehicle)
     pm = plant_matrices(
         vehicle, model, at=at or None, x=[*xs, *act_x] or None, actuators_x=act_x, n_bending=nb
     )

@@ -25,15 +25,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..covariance.batched import (
-    _BATCH,
-    _LAG_WEIGHTS,
-    _PAIR_J,
-    _PAIR_K,
-    _PAIR_WEIGHT,
-    _interleave,
-    rowwise_product,
-)
+from ..covariance.batched import _BATCH, rowwise_product
+from ..covariance.tables import _LAG_WEIGHTS, _PAIR_J, _PAIR_K, _PAIR_WEIGHT, _interleave
 from ..track.excitation import closed_loop_track, shaping_factor
 from .closedloop import ClosedLoop
 from .loopcov import _SHAPING_GAP, _g_fix, _modal, _modal_covariance, loop_covariances

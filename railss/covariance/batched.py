@@ -12,13 +12,12 @@ so the covariance at every speed is one matrix product
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
-from ..track.excitation import axle_offsets, shaping_factor
+from ..track.excitation import shaping_factor
 from .integral import covariance_integral
-from .spectral import _GAP, SpectralModel, covariance_lyapunov
+from .spectral import SpectralModel, covariance_lyapunov
+from .tables import _PAIR_J, _PAIR_K, _PAIR_WEIGHT, GAP, BatchTables
 
 __all__ = [
     "batch_tables",
@@ -27,61 +26,13 @@ __all__ = [
     "covariances",
     "fallback_speeds",
     "rowwise_product",
-    "stack_tables",
 ]
 
 
-class _BatchTables(NamedTuple):
-    """Speed-independent parts of the residue form, for :func:`covariance_batch`.
+def batch_tables(sm: SpectralModel) -> BatchTables:
+    """The speed-independent tables of :func:`covariance_batch` (kept on ``sm``).
 
-    One pole of each complex-conjugate pair is kept (``half``), with the
-    factor 2 of ``2 Re`` folded into the tables (real poles keep 1).  Complex
-    coefficients multiply the tables as interleaved real arrays
-    (``c.view(float)``), so the rows are ``Re T, −Im T`` in turn.
-    """
-
-    half: np.ndarray  # (nh,) poles p of G with Im p >= 0
-    lags: np.ndarray  # (5,) axle-pair distances 0, d1, d2, d1 + d2, 2 d1 + d2, m
-    T: np.ndarray  # (5 * 2 nh, nc nc): Σ over the pairs of a lag of w r_jp G_k(-p)ᵀ
-    r_half: np.ndarray  # (2, nh, 4 nc): Re and Im of the residues r_jp of G_j
-    dist: np.ndarray  # (10,): distances d_jk of the axle pairs j <= k, m
-    near: np.ndarray  # (k, 2): intervals of u = V Ω (rad/s) where -u meets a pole of G
-
-
-def _interleave(z: np.ndarray) -> np.ndarray:
-    """Rows ``Re z[i], -Im z[i]`` in turn: ``c.view(float) @ out == Re(c @ z)``."""
-    out = np.empty((z.shape[0], 2, *z.shape[1:]))
-    out[:, 0], out[:, 1] = z.real, -z.imag
-    return out.reshape(2 * z.shape[0], *z.shape[1:])
-
-
-def _interleave_rows(z: np.ndarray) -> np.ndarray:
-    """:func:`_interleave` of each matrix of a stack ``z[v]`` of shape (n, k)."""
-    out = np.empty((z.shape[0], z.shape[1], 2, z.shape[2]))
-    out[:, :, 0], out[:, :, 1] = z.real, -z.imag
-    return out.reshape(z.shape[0], 2 * z.shape[1], z.shape[2])
-
-
-# the axle pairs j <= k (np.triu_indices(4)) and their weights (1/2 on the diagonal,
-# whose sum X + Xᵀ counts twice); their distances are n1 d1 + n2 d2 with
-# d1 = 2 a_b, d2 = 2 (a_c - a_b) (eq. 6), in the groups (0, 0), (1, 0), (0, 1),
-# (1, 1) and (2, 1) of the lags 0, d1, d2, d1 + d2, 2 d1 + d2
-_PAIR_J = np.array([0, 0, 0, 0, 1, 1, 1, 2, 2, 3])
-_PAIR_K = np.array([0, 1, 2, 3, 1, 2, 3, 2, 3, 3])
-_PAIR_WEIGHT = np.where(_PAIR_J == _PAIR_K, 0.5, 1.0)
-_PAIR_LAG = np.array([0, 1, 3, 4, 0, 2, 3, 0, 1, 0])
-_LAG_WEIGHTS = np.zeros((5, 4, 4))
-_LAG_WEIGHTS[_PAIR_LAG, _PAIR_J, _PAIR_K] = _PAIR_WEIGHT
-# offsets @ _DIST_LAGS: the ten distances offset_j - offset_k, then the lags 0, d1 = offset_1 -
-# offset_2, d2 = offset_2 - offset_3, d1 + d2 and 2 d1 + d2
-_DIST_LAGS = np.zeros((4, 15))
-_DIST_LAGS[_PAIR_J, np.arange(10)] += 1.0
-_DIST_LAGS[_PAIR_K, np.arange(10)] -= 1.0
-_DIST_LAGS[:, 11:] = np.array([[1, 0, 1, 2], [-1, 1, 0, -1], [0, -1, -1, -1], [0, 0, 0, 0]])
-
-
-def batch_tables(sm: SpectralModel) -> _BatchTables:
-    """The speed-independent tables of :func:`covariance_batch` (cached on ``sm``).
+    :attr:`SpectralModel.batch_tables`, made by :func:`railss.covariance.tables.residue_tables`.
 
     Parameters
     ----------
@@ -93,63 +44,10 @@ def batch_tables(sm: SpectralModel) -> _BatchTables:
         Poles, lags, the lag-sum table, residues, the axle-pair distances and
         the intervals of ``V Ω`` of the Lyapunov fallback (whatever the track).
     """
-    poles, rG, M_GG = sm.weighted_poles
-    half, lags, T, r_flat, dist = stack_tables(
-        poles[None], rG[None], M_GG[None], axle_offsets(sm.vehicle)[None]
-    )
-    # |u + p| < gap u for u = V Ω: (1 - gap²) u² + 2 Re p u + |p|² < 0 between two
-    # roots, which are real only for poles with |Im p| < gap |Re p| / sqrt(1 - gap²)
-    near = []
-    for q in poles[np.abs(poles.imag) < _GAP * np.abs(poles.real)].tolist():
-        disc = q.real**2 - (1 - _GAP**2) * abs(q) ** 2
-        if disc > 0:
-            u = np.array([-q.real - disc**0.5, -q.real + disc**0.5]) / (1 - _GAP**2)
-            near.append(u)
-    near = np.array(near).reshape(-1, 2)
-    return _BatchTables(half[0], lags[0], T[0], r_flat[0], dist[0], near)
+    return sm.batch_tables
 
 
-def stack_tables(
-    poles: np.ndarray, rG: np.ndarray, M_GG: np.ndarray, offsets: np.ndarray
-) -> tuple[np.ndarray, ...]:
-    """The tables of :func:`batch_tables` for a stack of vehicles (leading axis).
-
-    Parameters
-    ----------
-    poles, rG, M_GG : ndarray
-        :func:`railss.covariance.spectral.weighted_residues` of each vehicle, shapes
-        (nv, n), (nv, 4, n, nc) and (nv, n, n); every vehicle with as many
-        poles of ``Im p >= 0``.
-    offsets : ndarray, shape (nv, 4)
-        :func:`railss.covariance.spectral.axle_offsets` of each vehicle.
-
-    Returns
-    -------
-    half, lags, T, r_half, dist : ndarray
-        The fields of :func:`batch_tables` but ``near``, each with a leading
-        axis of the vehicles.
-    """
-    nv, nc = rG.shape[0], rG.shape[-1]
-    keep = np.nonzero(poles.imag >= 0)[1].reshape(nv, -1)
-    nh = keep.shape[1]
-    at = (np.arange(nv)[:, None], keep)
-    half = poles[at]
-    factor = np.where(half.imag > 0, 2.0, 1.0)
-    r_h = np.swapaxes(rG.swapaxes(1, 2)[at], 1, 2) * factor[:, None, :, None]
-    # U_k(p) = G_k(-p) = Σ_q rG[k, q] / (-(p + q)): the sum over the second pole
-    Gm_h = np.matmul(M_GG[at][:, None], rG)  # Gm_h[k, p] = G_k(-p) for the poles kept
-    # distances d_jk >= 0 (axle j ahead of axle k) and the five lags, linear in the offsets
-    dist_lags = np.matmul(offsets[:, None, :], _DIST_LAGS)[:, 0]
-    dist, lags = dist_lags[:, :10], dist_lags[:, 10:]
-    Y = np.matmul(_LAG_WEIGHTS, Gm_h.reshape(nv, 1, 4, -1)).reshape(nv, 5, 4, nh, nc)
-    # T[lag, p] = Σ_jk w r_jp G_k(-p)ᵀ over the pairs of that lag
-    T = np.matmul(np.transpose(r_h, (0, 2, 3, 1))[:, None], np.swapaxes(Y, 2, 3))
-    T = _interleave_rows(T.reshape(nv, 5 * nh, nc * nc))
-    r_flat = np.swapaxes(r_h, 1, 2).reshape(nv, nh, 4 * nc)
-    return half, lags, T, np.stack([r_flat.real, r_flat.imag], axis=1), dist
-
-
-def _shaping_weights(tb: _BatchTables, Oc: float, Or: float) -> np.ndarray:
+def _shaping_weights(tb: BatchTables, Oc: float, Or: float) -> np.ndarray:
     """(..., 2, 4, 4): pair weights ``w e^{-Ω d_jk}`` of the shaping poles -V Ω_c, -V Ω_r."""
     W = np.zeros((*tb.dist.shape[:-1], 2, 4, 4))
     decay = np.exp(-np.array([[Oc], [Or]]) * tb.dist[..., None, :])
@@ -181,11 +79,11 @@ def fallback_speeds(sm: SpectralModel, V, track="poor") -> np.ndarray:
     """
     V = np.atleast_1d(np.asarray(V, dtype=float))
     _, Oc, Or = shaping_factor(track)
-    if not sm.residue_form_ok or abs(Oc - Or) < _GAP * max(Oc, Or):
+    if not sm.residue_form_ok or abs(Oc - Or) < GAP * max(Oc, Or):
         return np.ones(len(V), dtype=bool)
     near = np.zeros(len(V), dtype=bool)
     speed = V
-    for lo, hi in sm.batch_tables.near:
+    for lo, hi in batch_tables(sm).near:
         for Om in (Oc, Or):
             near |= (speed > lo / Om) & (speed < hi / Om)
     return near
@@ -263,11 +161,11 @@ def covariance_batch(sm: SpectralModel, V, A) -> np.ndarray:
     if slow.all():
         return out
     fast = ~slow
-    out[fast] = _residue_rows(sm.batch_tables, V[fast] if slow.any() else V, c0, Oc, Or)
+    out[fast] = _residue_rows(batch_tables(sm), V[fast] if slow.any() else V, c0, Oc, Or)
     return out
 
 
-def covariance_rows(tables: _BatchTables, V: np.ndarray, A) -> np.ndarray:
+def covariance_rows(tables: BatchTables, V: np.ndarray, A) -> np.ndarray:
     """The residue form of :func:`covariance_batch`, each speed with its own vehicle's tables.
 
     Parameters
@@ -291,7 +189,7 @@ def covariance_rows(tables: _BatchTables, V: np.ndarray, A) -> np.ndarray:
     return _residue_rows(tables, np.asarray(V, dtype=float), c0, Oc, Or)
 
 
-def _residue_rows(tb: _BatchTables, Vf: np.ndarray, c0: float, Oc: float, Or: float):
+def _residue_rows(tb: BatchTables, Vf: np.ndarray, c0: float, Oc: float, Or: float):
     """Σ at the speeds Vf from the tables, shared (one vehicle) or one per speed."""
     nc = tb.r_half.shape[-1] // 4
     m, p = len(Vf), tb.half

@@ -6,12 +6,10 @@ shapes: one matrix product on a grid, then Newton's method on its derivative.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
+from ..model.prepared import PreparedModel
 from ..vehicle.carbody import mode_shapes
-from ..vehicle.params import Vehicle
 from .batched import rowwise_product
 
 __all__ = ["point_variances", "variance_max"]
@@ -55,16 +53,19 @@ def point_variances(S: np.ndarray, phi: np.ndarray) -> np.ndarray:
     return rowwise_product(np.asarray(S).reshape(len(S), -1), form.T)
 
 
-@lru_cache(maxsize=64)
-def _grid_form(L: float, carbody, nb: int, grid: bytes) -> np.ndarray:
-    """Rows ``phi_a(x) phi_b(x)`` on a grid: ``variance = Σ.ravel() @ rows.T``."""
-    x = np.frombuffer(grid)
-    phi = _shape_rows(L, carbody, x, nb, 0)[0]
+def _grid_form(pm: PreparedModel, x: np.ndarray) -> np.ndarray:
+    """Rows ``phi_a(x) phi_b(x)`` on a grid: ``variance = Σ.ravel() @ rows.T`` (kept on ``pm``)."""
+    grid = np.ascontiguousarray(x, float).tobytes()
+    return pm.derived(("profile.grid", grid), lambda: _grid_rows(pm, np.frombuffer(grid)))
+
+
+def _grid_rows(pm: PreparedModel, x: np.ndarray) -> np.ndarray:
+    phi = _shape_rows(pm.vehicle.L, pm.vehicle.carbody, x, pm.n_bending, 0)[0]
     return (phi[:, :, None] * phi[:, None, :]).reshape(len(x), -1)
 
 
 def variance_max(
-    vehicle: Vehicle, nb: int, S: np.ndarray, x: np.ndarray
+    pm: PreparedModel, S: np.ndarray, x: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Variance on the grid x and its maximum along the carbody, for each Σ in S.
 
@@ -77,9 +78,8 @@ def variance_max(
 
     Parameters
     ----------
-    vehicle : Vehicle
-    nb : int
-        Bending modes of the carbody model (0 for the rigid one).
+    pm : PreparedModel
+        The vehicle and carbody model that Σ belongs to.
     S : ndarray, shape (n, nc, nc)
         Covariances of the weighted carbody-coordinate accelerations.
     x : ndarray
@@ -92,13 +92,12 @@ def variance_max(
     x_max, f_max : ndarray, shape (n,)
         Location (m) and value of the maximum.
     """
+    vehicle, nb = pm.vehicle, pm.n_bending
     n, m, L = len(S), len(x), vehicle.L
     if n == 0:
         return np.empty((0, m)), np.empty(0), np.empty(0)
     Sf = S.reshape(n, -1)
-    grid = rowwise_product(
-        Sf, _grid_form(L, vehicle.carbody, nb, np.ascontiguousarray(x, float).tobytes()).T
-    )
+    grid = rowwise_product(Sf, _grid_form(pm, x).T)
     i = np.argmax(grid, axis=1)
     f_max = grid[np.arange(n), i]
     t = x[i].astype(float)

@@ -36,14 +36,16 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import InputError
-from ..model.assembly import geometry_units, suspension_values
-from ..model.eom import EquationsOfMotion, model_bending, unit_model
-from ..model.poles import stack_poles
+from ..model.eom import EquationsOfMotion
+from ..model.memo import Derived
+from ..model.prepared import PreparedModel, prepare
 from ..model.statespace import first_order
-from ..standards.weighting import wab_abcd, wab_poles_residues
-from ..track.excitation import axle_offsets, shaping_factor, shaping_matrices
+from ..standards.weighting import wab_poles_residues
+from ..track.excitation import axle_offsets, shaping_factor
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
+from .lyapunov import _pair_lags, covariance_lyapunov, lagged_lyapunov
+from .tables import GAP, BatchTables, residue_tables
 
 __all__ = [
     "SpectralModel",
@@ -53,13 +55,19 @@ __all__ = [
     "lagged_lyapunov",
     "residue_terms",
     "spectral_model",
+    "spectral_of",
     "weighted_residues",
 ]
 
 
 @dataclass(frozen=True, eq=False)
-class SpectralModel:
+class SpectralModel(Derived):
     """Everything about one (vehicle, model, weighting) that no speed changes.
+
+    Made once per prepared model and weighting (:func:`spectral_of`) and kept
+    on it; later stages keep their tables on it in turn
+    (:meth:`~railss.model.memo.Derived.derived`, e.g. the batched tables of
+    :func:`railss.covariance.batched.batch_tables`).
 
     Parameters
     ----------
@@ -70,12 +78,15 @@ class SpectralModel:
         Weighting variant (see :mod:`railss.standards.weighting`).
     eom : EquationsOfMotion
         The vehicle's equations of motion (:func:`railss.model.eom.physical_model`).
+    prepared : PreparedModel, optional
+        The prepared model it was made from (:func:`spectral_of`).
     """
 
     vehicle: Vehicle
     model: str
     standard: str
     eom: EquationsOfMotion
+    prepared: PreparedModel | None = None
 
     @property
     def n_carbody(self) -> int:
@@ -189,11 +200,9 @@ class SpectralModel:
         return np.swapaxes(np.matmul(1.0 / (s[:, None] - poles), r), 0, 1)
 
     @cached_property
-    def batch_tables(self):
+    def batch_tables(self) -> BatchTables:
         """The speed-independent tables of :func:`railss.covariance.batched.covariance_batch`."""
-        from .batched import batch_tables
-
-        return batch_tables(self)
+        return residue_tables(*self.weighted_poles, axle_offsets(self.vehicle))
 
 
 def weighted_residues(
@@ -238,7 +247,11 @@ def weighted_residues(
 def spectral_model(
     vehicle: Vehicle, model: str = "flexible", standard: str = "en12299"
 ) -> SpectralModel:
-    """Prepare the speed-independent part of the covariance computation.
+    """Prepare the speed-independent part of the covariance computation (public entry point).
+
+    Checks the vehicle and takes its prepared model
+    (:func:`railss.model.prepared.prepare`); the spectral model is
+    :func:`spectral_of` it.
 
     Parameters
     ----------
@@ -255,19 +268,41 @@ def spectral_model(
     Raises
     ------
     InputError
+        As :func:`spectral_of`.
+    """
+    return spectral_of(prepare(as_vehicle(vehicle), model), standard)
+
+
+def spectral_of(pm: PreparedModel, standard: str = "en12299") -> SpectralModel:
+    """The spectral model of a prepared model and a weighting, kept on the prepared model.
+
+    Parameters
+    ----------
+    pm : PreparedModel
+    standard : str
+        Weighting variant (see :mod:`railss.standards.weighting`).
+
+    Returns
+    -------
+    SpectralModel
+        The same object for every call with this ``pm`` and ``standard``.
+
+    Raises
+    ------
+    InputError
         The vehicle's matrices overflow double precision, or the vehicle is
         not asymptotically stable (an undamped mode has an infinite response
-        variance under white-noise excitation).
+        variance under white-noise excitation); nothing is kept then.
     """
-    vehicle = as_vehicle(vehicle)
+    return pm.derived(("spectral", standard), lambda: _spectral(pm, standard))
+
+
+def _spectral(pm: PreparedModel, standard: str) -> SpectralModel:
     overflow = ("vehicle", "parameters", "give matrices that overflow double precision")
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise"):
-            nb = model_bending(model, vehicle)
-            units = geometry_units(vehicle, nb)
-            k, c, m = suspension_values([vehicle], nb)
-            sm = SpectralModel(vehicle, model, standard, unit_model(units, k[0], c[0], m[0]))
-            poles = stack_poles(units, k, c, m)  # the ± split if exact
+            sm = SpectralModel(pm.vehicle, pm.model, standard, pm.eom, pm)
+            poles = pm.poles  # the ± split if exact
             if not (np.isfinite(poles.lam).all() and np.isfinite(poles.rho).all()):
                 raise InputError(*overflow)
     except FloatingPointError:
@@ -308,7 +343,7 @@ def check_stable(lam: np.ndarray) -> None:
         )
 
 
-_GAP = 1e-3  # relative distance below which two poles count as coinciding
+_GAP = GAP  # relative distance below which two poles count as coinciding
 
 
 def _min_gap(p: np.ndarray, q: np.ndarray) -> float:
@@ -317,13 +352,6 @@ def _min_gap(p: np.ndarray, q: np.ndarray) -> float:
     if p is q:
         np.fill_diagonal(d, np.inf)
     return float(d.min())
-
-
-def _pair_lags(vehicle: Vehicle, V: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    tau = axle_offsets(vehicle) / V
-    j, k = np.triu_indices(4)
-    weight = np.where(j == k, 0.5, 1.0)
-    return j, k, tau[j] - tau[k], weight
 
 
 def residue_terms(sm: SpectralModel, V: float, A) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -398,92 +426,4 @@ def covariance_residue(sm: SpectralModel, V: float, A) -> np.ndarray:
     j, k, lag, weight = _pair_lags(sm.vehicle, V)
     E = np.exp(lag[:, None] * p[None, :]) * weight[:, None]
     X = np.einsum("ip,ipa,ipb->ab", E, r[j], U[k]).real
-    return X + X.T
-
-
-def _chain(sm: SpectralModel, V: float, track):
-    """State-space chain w -> F -> Wa·Wb -> vehicle copy per axle; outputs z_j."""
-    A_v, B_eff, C_v, D_v = sm.state_space
-    nv, nc = A_v.shape[0], sm.n_carbody
-    Aw, Bw, Cw, _ = wab_abcd(sm.standard)
-    Af, Bf = shaping_matrices(track, V)  # states (eta, eta'), no feedthrough
-    nw = Aw.shape[0]
-    n = 2 + nw + 4 * nv
-    Abig = np.zeros((n, n))
-    Abig[:2, :2] = Af
-    Abig[2 : 2 + nw, 2 : 2 + nw] = Aw
-    Abig[2 : 2 + nw, 0:1] = Bw  # weighting driven by eta
-    Cxi = np.zeros((1, n))
-    Cxi[0, 2 : 2 + nw] = Cw[0]  # xi = Wab eta (weighting commutes with the vehicle)
-    Cs = []
-    for j in range(4):
-        sl = slice(2 + nw + j * nv, 2 + nw + (j + 1) * nv)
-        Abig[sl, sl] = A_v
-        Abig[sl, :] += B_eff[:, j : j + 1] @ Cxi
-        Cj = np.zeros((nc, n))
-        Cj[:, sl] = C_v
-        Cj += D_v[:, j : j + 1] @ Cxi
-        Cs.append(Cj)
-    Bbig = np.zeros((n, 1))
-    Bbig[:2] = Bf
-    return Abig, Bbig, Cs
-
-
-def covariance_lyapunov(sm: SpectralModel, V: float, A) -> np.ndarray:
-    """Covariance of the weighted carbody-coordinate accelerations (Lyapunov form).
-
-    ``R_jk(Δ) = C_j expm(A Δ) P C_kᵀ`` with ``A P + P Aᵀ + B Bᵀ = 0``, summed
-    over the axle pairs; see the module docstring.  Same result as
-    :func:`covariance_residue`.
-
-    Parameters
-    ----------
-    sm : SpectralModel
-    V : float
-        Speed, m/s.
-    A : float, str or TrackSpectrum
-        Track constant of eq. (23), rad·m, or a track with a stable spectral
-        factor (:func:`railss.track.excitation.shaping_factor`).
-
-    Returns
-    -------
-    ndarray, shape (nc, nc)
-    """
-    return lagged_lyapunov(sm.vehicle, V, *_chain(sm, V, A))
-
-
-def lagged_lyapunov(vehicle: Vehicle, V: float, Abig, Bbig, Cs) -> np.ndarray:
-    """``Σ_jk R_jk(Δ_jk) + transpose`` from the chain's Lyapunov solution, the lags exact.
-
-    The chain (shaping filter → (Wa·Wb →) one copy of the system per axle)
-    mixes states of very different scales, and the Lyapunov solve is accurate
-    only relative to the largest state covariance, so it is balanced first.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-        Gives the axle lags (:func:`_pair_lags`).
-    V : float
-        Speed, m/s.
-    Abig, Bbig : ndarray
-        The chain driven by unit white noise.
-    Cs : sequence of ndarray
-        The output rows of axle j's copy, one matrix per axle.
-
-    Returns
-    -------
-    ndarray, shape (m, m)
-        With ``R_jk(Δ) = C_j expm(A Δ) P C_kᵀ``.
-    """
-    import scipy.linalg  # the fallback only: not at start-up
-
-    _, (d, _) = scipy.linalg.matrix_balance(Abig, permute=False, separate=True)
-    Abig = Abig * (1.0 / d)[:, None] * d[None, :]
-    Bbig = Bbig / d[:, None]
-    Cs = [C * d[None, :] for C in Cs]
-    Q = Bbig @ Bbig.T
-    P = scipy.linalg.solve_continuous_lyapunov(Abig, -(Q + Q.T) / 2)
-    X = np.zeros((Cs[0].shape[0], Cs[0].shape[0]))
-    for jj, kk, dt, w in zip(*_pair_lags(vehicle, V), strict=True):
-        X += w * Cs[jj] @ scipy.linalg.expm(Abig * dt) @ P @ Cs[kk].T
     return X + X.T

@@ -12,7 +12,8 @@ suspension parameters and the modal values:
            \mathbf R = k_{zb} \mathbf U_R, \qquad \mathbf P = c_{zb} \mathbf U_R,
 
 with ``k = (k_zc, k_thc, k_xc, k_zb, k_m2, k_m3, ...)`` and the unit matrices
-``U_i`` of one geometry (:func:`geometry_units`, cached).  The mass matrix is
+``U_i`` of one geometry (:func:`geometry_units`, kept in the memo of
+:mod:`railss.model.memo`).  The mass matrix is
 diagonal.  :func:`suspension_values` gathers the coefficients of a list of
 vehicles as arrays, so that a stack of vehicles of one geometry is
 assembled by one matrix product; :func:`railss.model.eom.physical_model` is the
@@ -30,6 +31,7 @@ from ..vehicle.beam import beam_modes
 from ..vehicle.carbody import carbody_shape
 from ..vehicle.modaldata import BeamCarbody
 from ..vehicle.params import Vehicle
+from .memo import MEMO, Derived
 
 __all__ = ["Units", "geometry_key", "geometry_units", "suspension_values"]
 
@@ -56,7 +58,7 @@ def geometry_key(vehicle: Vehicle, n_bending: int) -> tuple:
 
 
 @dataclass(frozen=True, eq=False)
-class Units:
+class Units(Derived):
     """Unit matrices of one geometry (see the module docstring).
 
     Parameters
@@ -84,12 +86,8 @@ class Units:
         return self.U.shape[1]
 
 
-_CACHE: dict[tuple, Units] = {}
-_CACHE_SIZE = 64
-
-
 def geometry_units(vehicle: Vehicle, n_bending: int) -> Units:
-    """The unit matrices of a vehicle's geometry, from the energy expressions (cached).
+    """The unit matrices of a vehicle's geometry, from the energy expressions (kept in the memo).
 
     Parameters
     ----------
@@ -101,15 +99,11 @@ def geometry_units(vehicle: Vehicle, n_bending: int) -> Units:
     Returns
     -------
     Units
-        The same object for every vehicle of one :func:`geometry_key`.
+        The same object for every vehicle of one :func:`geometry_key`, while it
+        stays in :data:`railss.model.memo.MEMO`.
     """
     key = geometry_key(vehicle, n_bending)
-    units = _CACHE.get(key)
-    if units is None:
-        if len(_CACHE) >= _CACHE_SIZE:
-            _CACHE.clear()
-        units = _CACHE[key] = _units(vehicle, key)
-    return units
+    return MEMO.get(("units", key), lambda: _units(vehicle, key))
 
 
 def _units(vehicle: Vehicle, key: tuple) -> Units:

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .assembly import Units
+from .memo import Derived
 
 __all__ = ["Block", "StackPoles", "split_blocks", "stack_poles"]
 
@@ -31,7 +32,7 @@ _SPLIT_TOL = 1e-13  # off-block part of a unit matrix, relative to its largest e
 
 
 @dataclass(frozen=True, eq=False)
-class Block:
+class Block(Derived):
     """One decoupled system of a geometry: its unit matrices in its own coordinates.
 
     Parameters
@@ -78,9 +79,6 @@ class StackPoles:
     condition: np.ndarray
 
 
-_BLOCKS: dict[int, tuple] = {}
-
-
 def split_blocks(units: Units, split: bool = True) -> tuple[Block, ...]:
     """The decoupled systems of a geometry: the ± split if exact, else the whole model.
 
@@ -97,16 +95,13 @@ def split_blocks(units: Units, split: bool = True) -> tuple[Block, ...]:
     tuple of Block
         Two blocks (symmetric, antisymmetric) or one.
     """
-    key = (id(units), split)
-    found = _BLOCKS.get(key)
-    if found is not None and found[0] is units:
-        return found[1]
+    return units.derived(("poles.blocks", split), lambda: _blocks(units, split))
+
+
+def _blocks(units: Units, split: bool) -> tuple[Block, ...]:
     n, nc = units.n_dof, 2 + units.n_bending
     whole = (Block(units.U, units.U_R, np.arange(n), np.arange(nc)),)
     blocks = _split(units) if split else None
-    if len(_BLOCKS) > 128:
-        _BLOCKS.clear()
-    _BLOCKS[key] = (units, blocks or whole)
     return blocks or whole
 
 
@@ -204,15 +199,15 @@ def stack_poles(
     return StackPoles(lam, rho, D0, np.sqrt(norm_v * norm_vi))
 
 
-_GROUPS: dict[tuple, tuple] = {}
-
-
 def _stacked_units(group: tuple[Block, ...], nc: int) -> tuple:
-    """Per block of a group, stacked: the units of ``[K | C]``, the masses, the outputs."""
-    key = tuple(id(b) for b in group)
-    found = _GROUPS.get(key)
-    if found is not None and found[0] == group:
-        return found[1]
+    """Per block of a group, stacked: the units of ``[K | C]``, the masses, the outputs.
+
+    Kept on the group's first block (the blocks of a geometry are kept on its units).
+    """
+    return group[0].derived(("poles.group", len(group), nc), lambda: _group_units(group, nc))
+
+
+def _group_units(group: tuple[Block, ...], nc: int) -> tuple:
     d, n_units = len(group[0].mass), len(group[0].U)
     KC = np.zeros((len(group), 2 * n_units, d, 2 * d))
     place = np.zeros((len(group), nc, len(group[0].carbody)))
@@ -228,9 +223,6 @@ def _stacked_units(group: tuple[Block, ...], nc: int) -> tuple:
         place[:, None],
         top,
     )
-    if len(_GROUPS) > 128:
-        _GROUPS.clear()
-    _GROUPS[key] = (group, out)
     return out
 
 

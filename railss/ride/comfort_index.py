@@ -32,19 +32,19 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable, Sequence
-from functools import lru_cache
 
 import numpy as np
 
-from ..active.closedloop import closed_loop
+from ..active.closedloop import closed_loop_of
 from ..active.loopbatch import loop_covariance_batch
 from ..active.loopcov import actuator_rows
 from ..covariance.batched import covariances, rowwise_product
 from ..covariance.profile import point_variances
-from ..covariance.spectral import SpectralModel, spectral_model
+from ..covariance.spectral import SpectralModel, spectral_of
 from ..engine import Engine
 from ..errors import InputError
-from ..model.eom import carbody_points, carbody_shape, check_model, model_bending, resolve_models
+from ..model.eom import carbody_points, resolve_models
+from ..model.prepared import PreparedModel, prepare
 from ..standards.indices import INDICES, _check_duration, check_indices
 from ..standards.weighting import check_standard
 from ..track.excitation import track_A
@@ -63,6 +63,7 @@ __all__ = [
     "ComfortRow",
     "carbody_covariance",
     "comfort",
+    "covariance_of",
     "model_error",
     "n_mv",
 ]
@@ -115,11 +116,6 @@ def _check_method(method: str) -> str:
     return method
 
 
-@lru_cache(maxsize=256)
-def _prepared(vehicle: Vehicle, model: str, standard: str) -> SpectralModel:
-    return spectral_model(vehicle, model, standard)
-
-
 def carbody_covariance(
     vehicle: Vehicle,
     speed_kmh: float,
@@ -152,9 +148,25 @@ def carbody_covariance(
     ndarray, shape (nc, nc)
         nc = 4 for the flexible carbody (z_c, theta_c, T_2, T_3), 2 for rigid.
     """
+    return covariance_of(prepare(as_vehicle(vehicle), model), speed_kmh, track, method, standard)
+
+
+def covariance_of(pm: PreparedModel, speed_kmh: float, track, method: str, standard: str):
+    """:func:`carbody_covariance` of a prepared model.
+
+    Parameters
+    ----------
+    pm : PreparedModel
+    speed_kmh, track, method, standard
+        As for :func:`carbody_covariance`.
+
+    Returns
+    -------
+    ndarray, shape (nc, nc)
+    """
     V = check_speed(speed_kmh) / 3.6
     spec = track_spectrum(track)
-    sm = _prepared(vehicle, check_model(model), check_standard(standard))
+    sm = spectral_of(pm, check_standard(standard))
     return covariances(sm, np.array([V]), spec, _track_method(method, spec))[0]
 
 
@@ -182,16 +194,9 @@ def _weightings(standard: str, names: Sequence[str]) -> tuple[str, ...]:
 
 
 def _point_variances(
-    vehicle: Vehicle,
-    model: str,
-    speeds: Sequence[float],
-    phi: np.ndarray,
-    A,
-    method: str,
-    standard: str,
+    sm: SpectralModel, speeds: Sequence[float], phi: np.ndarray, A, method: str
 ) -> np.ndarray:
-    """Variances at the points ``phi`` for one weighting: shape (len(speeds), P)."""
-    sm = _prepared(vehicle, model, standard)
+    """Variances at the points ``phi`` for one spectral model: shape (len(speeds), P)."""
     V = np.array(speeds) / 3.6
     S = covariances(sm, V, A, method)  # one batched call for all speeds
     var = point_variances(S, phi)
@@ -315,9 +320,10 @@ def comfort(
     xs = np.array([p[1] for p in points])
     rows = []
     for model in models:
-        phi = carbody_shape(vehicle, xs, model_bending(model, vehicle))
+        pm = prepare(vehicle, model)
+        phi = pm.shapes(xs)
         var = {
-            w: _point_variances(vehicle, model, speeds, phi, spec, method, w)
+            w: _point_variances(spectral_of(pm, w), speeds, phi, spec, method)
             for w in _weightings(standard, names)
         }
         rows += _index_rows(model, speeds, points, var, standard, names, duration)
@@ -328,11 +334,12 @@ def _comfort_closed_loop(vehicle, speeds, models, points, spec, method, standard
     """:func:`comfort` with a controller in the loop, on any track: rows and actuator table."""
     xs, V, rows, actuators = np.array([p[1] for p in points]), np.array(speeds) / 3.6, [], []
     for model in models:
-        phi = carbody_shape(vehicle, xs, model_bending(model, vehicle))
+        pm = prepare(vehicle, model)
+        phi = pm.shapes(xs)
         form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1)
         var = {}
         for w in _weightings(standard, names):
-            cl = closed_loop(vehicle, model, K, standard=w)
+            cl = closed_loop_of(pm, K, standard=w)
             S, aux = loop_covariance_batch(cl, V, spec, method)  # all speeds at once
             var[w] = rowwise_product(S.reshape(len(V), -1), form.T)
             actuators += actuator_rows(cl, speeds, aux) if w == standard else []

@@ -11,11 +11,11 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from ..active.closedloop import closed_loop
+from ..active.closedloop import closed_loop_of
 from ..active.loopbatch import loop_covariance_batch
 from ..covariance.profile import variance_max
 from ..errors import InputError
-from ..model.eom import model_bending
+from ..model.prepared import PreparedModel, prepare
 from ..standards.indices import INDICES
 from ..standards.weighting import check_standard
 from ..track.spectra import check_speed
@@ -26,13 +26,13 @@ from .comfort_index import (
     _check_method,
     _resolve_indices,
     _weightings,
-    carbody_covariance,
+    covariance_of,
     n_mv,
 )
 from .comfort_result import _data_frame as _data_frame  # railss.studies.result uses it
 from .profile_result import IndexProfile, ProfileResult
 
-__all__ = ["comfort_profile", "profile_max"]
+__all__ = ["comfort_profile", "profile_from_covariance", "profile_max", "profile_max_of"]
 
 
 def profile_max(
@@ -58,12 +58,30 @@ def profile_max(
     N_max : ndarray, shape (n,)
         The maximum of N_MV(x) (eq. 29).
     """
-    vehicle = as_vehicle(vehicle)
+    return profile_max_of(prepare(as_vehicle(vehicle), model), Sigma, n_points=n_points)
+
+
+def profile_max_of(
+    pm: PreparedModel, Sigma: np.ndarray, *, n_points: int = 265
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`profile_max` of a prepared model.
+
+    Parameters
+    ----------
+    pm : PreparedModel
+        The vehicle and model that Σ belongs to.
+    Sigma, n_points
+        As for :func:`profile_max`.
+
+    Returns
+    -------
+    x_max, N_max : ndarray, shape (n,)
+    """
     n_points = _check_n_points(n_points)
     S = np.asarray(Sigma, dtype=float)
     S = S[None] if S.ndim == 2 else S
-    x = np.linspace(0.0, vehicle.L, n_points)
-    _, x_max, f_max = variance_max(vehicle, model_bending(model, vehicle), S, x)
+    x = np.linspace(0.0, pm.vehicle.L, n_points)
+    _, x_max, f_max = variance_max(pm, S, x)
     return x_max, n_mv(f_max)
 
 
@@ -97,8 +115,14 @@ def profile_from_covariance(
     N_max : float
         The maximum of N_MV(x).
     """
+    pm = PreparedModel(as_vehicle(vehicle), "rigid" if n_bending == 0 else "flexible", n_bending)
+    return _profile(pm, S, x)
+
+
+def _profile(pm: PreparedModel, S: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """:func:`profile_from_covariance` of a prepared model."""
     x = np.asarray(x, dtype=float)
-    grid, x_max, f_max = variance_max(vehicle, n_bending, np.asarray(S)[None], x)
+    grid, x_max, f_max = variance_max(pm, np.asarray(S)[None], x)
     return n_mv(grid[0]), float(x_max[0]), float(n_mv(f_max[0]))
 
 
@@ -159,20 +183,15 @@ def comfort_profile(
     standard = check_standard(standard)
     names, duration = _resolve_indices(index, duration)
     x = np.linspace(0.0, vehicle.L, n_points)
-    nb = model_bending(model, vehicle)
+    pm = prepare(vehicle, model)
     profiles = {}
     for w in _weightings(standard, names):
         if controller is not None:
-            cl, V = (
-                closed_loop(vehicle, model, controller, standard=w),
-                check_speed(speed_kmh) / 3.6,
-            )
+            cl, V = closed_loop_of(pm, controller, standard=w), check_speed(speed_kmh) / 3.6
             S = loop_covariance_batch(cl, V, track, _check_method(method))[0][0]
         else:
-            S = carbody_covariance(
-                vehicle, speed_kmh, model=model, track=track, method=method, standard=w
-            )
-        profiles[w] = profile_from_covariance(vehicle, S, nb, x)
+            S = covariance_of(pm, speed_kmh, track, method, w)
+        profiles[w] = _profile(pm, S, x)
     N, x_max, N_max = profiles[standard]
     indices = {}
     for name in names:

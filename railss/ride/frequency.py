@@ -44,15 +44,14 @@ The weighted spectrum and the band breakdown of the comfort index are in
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import control as ct
 import numpy as np
 
-from ..covariance.spectral import SpectralModel, spectral_model
+from ..covariance.spectral import SpectralModel, spectral_of
 from ..errors import InputError
-from ..model.eom import carbody_points, carbody_shape, check_model, model_bending
+from ..model.eom import carbody_points
 from ..model.pm import pm_transform
+from ..model.prepared import prepare
 from ..model.statespace import point_signal
 from ..standards.weighting import check_standard, wab_response
 from ..track.excitation import axle_offsets, temporal_density
@@ -107,14 +106,14 @@ def _frequencies(f_hz) -> np.ndarray:
     return f
 
 
-@lru_cache(maxsize=64)
 def _spectral(vehicle: Vehicle, model: str, standard: str = "en12299") -> SpectralModel:
-    return spectral_model(vehicle, check_model(model), standard)
+    """The spectral model of a checked vehicle, kept on its prepared model."""
+    return spectral_of(prepare(vehicle, model), standard)
 
 
 def _points(vehicle: Vehicle, model: str, at, x) -> tuple[list[tuple[str, float]], np.ndarray]:
     points = carbody_points(vehicle, at, x)
-    phi = carbody_shape(vehicle, [p[1] for p in points], model_bending(model, vehicle))
+    phi = prepare(vehicle, model).shapes([p[1] for p in points])
     return points, phi
 
 

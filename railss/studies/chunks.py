@@ -10,22 +10,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..active.closedloop import ClosedLoop, closed_loop
+from ..active.closedloop import ClosedLoop, closed_loop_of
 from ..active.controllers import skyhook
 from ..active.loopbatch import loop_covariance_batch
 from ..covariance.batched import covariances as _covariances
 from ..covariance.profile import point_variances
-from ..covariance.spectral import spectral_model
+from ..covariance.spectral import spectral_of
 from ..covariance.stacked import fill_stacked
 from ..errors import InputError
-from ..model.eom import model_bending, resolve_models
+from ..model.eom import resolve_models
+from ..model.prepared import PreparedModel, new_model, prepare
 from ..ride.comfort_index import METHODS, _resolve_indices, _weightings, n_mv
-from ..ride.comfort_profile import profile_max
+from ..ride.comfort_profile import profile_max_of
 from ..standards.indices import INDICES
 from ..standards.weighting import check_standard
 from ..track.standard import TrackSpectrum
 from ..vehicle.argument import as_vehicle
-from ..vehicle.carbody import POINT_NAMES, carbody_points, carbody_shape
+from ..vehicle.carbody import POINT_NAMES, carbody_points
 from ..vehicle.params import Vehicle
 from .cases import CaseTable, _vehicles, real_number
 from .result import SweepResult
@@ -250,11 +251,11 @@ def _runs(table: CaseTable) -> list[tuple[int, int]]:
     return list(zip([0, *cut], [*cut, len(table)], strict=True))
 
 
-def _prepare(vehicle: Vehicle, model: str, standard: str, C: float | None):
+def _prepare(pm: PreparedModel, standard: str, C: float | None):
     """The speed-independent part of a case: the vehicle's, or its closed loop with skyhook C."""
     if C is None:
-        return spectral_model(vehicle, model, standard)
-    return closed_loop(vehicle, model, skyhook(C), standard=standard)
+        return spectral_of(pm, standard)
+    return closed_loop_of(pm, skyhook(C), standard=standard)
 
 
 def _sigmas(sm, V: np.ndarray, track, method: str) -> np.ndarray:
@@ -303,12 +304,13 @@ def _run_batch(spec: Study, table: CaseTable, block: _Block, offset: int) -> Non
     vehicle_of = dict(zip(unique, _vehicles(spec.vehicle, names, plain), strict=True))
     V = table.speed_kmh / 3.6
     weightings = (spec.standard, *spec.weightings)  # the other indices': one Σ each
-    nbs = [model_bending(m, spec.vehicle) for m in models]  # the swept names keep the carbody
+    nbs = [prepare(spec.vehicle, m).n_bending for m in models]  # the swept names keep the carbody
     sigma = {w: [np.full((n, 2 + nb, 2 + nb), nan) for nb in nbs] for w in weightings}
     done = np.zeros((len(models), n), dtype=bool)  # Σ computed without an exception
     geometry: dict = {}  # (L, a_c) -> (x of the points, a vehicle), or the error
     geometry_of = np.full(n, -1)  # index into geometry per case
     prepared: dict = {}  # (settings, model, weighting) -> SpectralModel, or the error
+    models_of: dict = {}  # (settings, model) -> PreparedModel, made for this batch only
     listed = [vehicle_of[k] for k in settings] if sky is None else []  # new vehicles together
     stacked = fill_stacked(spec, listed, runs, table.track_A[firsts].tolist(), V, sigma)
     for (lo, hi), key, A in zip(runs, settings, table.track_A[firsts].tolist(), strict=True):
@@ -336,7 +338,10 @@ def _run_batch(spec: Study, table: CaseTable, block: _Block, offset: int) -> Non
                 if sm is None:
                     try:
                         C = None if sky is None else key[sky]
-                        sm = _prepare(vehicle, model, w, C)
+                        pm = models_of.get((key, model))
+                        if pm is None:
+                            pm = models_of[key, model] = new_model(vehicle, model)
+                        sm = _prepare(pm, w, C)
                     except (ValueError, ArithmeticError) as exc:
                         sm = exc
                     prepared[key, model, w] = sm
@@ -359,7 +364,7 @@ def _run_batch(spec: Study, table: CaseTable, block: _Block, offset: int) -> Non
         rows = np.flatnonzero(geometry_of == g)
         block.x_m[offset + rows] = xs
         for m, model in enumerate(models):
-            phi = carbody_shape(vehicle, xs, model_bending(model, vehicle))
+            phi = new_model(vehicle, model).shapes(xs)
             for w in weightings:
                 var_of[w][m, rows] = point_variances(sigma[w][m][rows], phi)
     good = done.copy()  # (n_models, n)
@@ -384,7 +389,7 @@ def _run_batch(spec: Study, table: CaseTable, block: _Block, offset: int) -> Non
                 rows = np.flatnonzero(good[m] & (lengths == length))
                 vehicle = by_length[length][1]
                 S = sigma[spec.standard][m][rows]
-                x_max, N_max = profile_max(vehicle, model, S, n_points=spec.n_profile)
+                x_max, N_max = profile_max_of(new_model(vehicle, model), S, n_points=spec.n_profile)
                 block.x_max[offset + rows, m] = x_max
                 block.N_max[offset + rows, m] = N_max
                 failed = rows[~(np.isfinite(x_max) & np.isfinite(N_max))]

@@ -1,0 +1,141 @@
+"""The speed-independent tables of the batched residue form, from poles and residues alone.
+
+The sums of :func:`railss.covariance.batched.covariance_batch` over the second
+pole of a pair and over the axle pairs of one lag do not depend on the speed:
+they are tables of the weighted responses' poles and residues (eqs. 27-28)
+and of the axle offsets (eq. 6).  They are built here from arrays, so that
+:attr:`railss.covariance.spectral.SpectralModel.batch_tables` keeps them on
+the spectral model and the batched form reads them there: the calls go one
+way, from the batched form to the spectral model to this module.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["GAP", "BatchTables", "residue_tables", "stack_tables"]
+
+GAP = 1e-3
+"""Relative distance below which two poles count as coinciding (the Lyapunov fallback)."""
+
+
+class BatchTables(NamedTuple):
+    """Speed-independent parts of the residue form, for :func:`covariance_batch`.
+
+    One pole of each complex-conjugate pair is kept (``half``), with the
+    factor 2 of ``2 Re`` folded into the tables (real poles keep 1).  Complex
+    coefficients multiply the tables as interleaved real arrays
+    (``c.view(float)``), so the rows are ``Re T, −Im T`` in turn.
+    """
+
+    half: np.ndarray  # (nh,) poles p of G with Im p >= 0
+    lags: np.ndarray  # (5,) axle-pair distances 0, d1, d2, d1 + d2, 2 d1 + d2, m
+    T: np.ndarray  # (5 * 2 nh, nc nc): Σ over the pairs of a lag of w r_jp G_k(-p)ᵀ
+    r_half: np.ndarray  # (2, nh, 4 nc): Re and Im of the residues r_jp of G_j
+    dist: np.ndarray  # (10,): distances d_jk of the axle pairs j <= k, m
+    near: np.ndarray  # (k, 2): intervals of u = V Ω (rad/s) where -u meets a pole of G
+
+
+def _interleave(z: np.ndarray) -> np.ndarray:
+    """Rows ``Re z[i], -Im z[i]`` in turn: ``c.view(float) @ out == Re(c @ z)``."""
+    out = np.empty((z.shape[0], 2, *z.shape[1:]))
+    out[:, 0], out[:, 1] = z.real, -z.imag
+    return out.reshape(2 * z.shape[0], *z.shape[1:])
+
+
+def _interleave_rows(z: np.ndarray) -> np.ndarray:
+    """:func:`_interleave` of each matrix of a stack ``z[v]`` of shape (n, k)."""
+    out = np.empty((z.shape[0], z.shape[1], 2, z.shape[2]))
+    out[:, :, 0], out[:, :, 1] = z.real, -z.imag
+    return out.reshape(z.shape[0], 2 * z.shape[1], z.shape[2])
+
+
+# the axle pairs j <= k (np.triu_indices(4)) and their weights (1/2 on the diagonal,
+# whose sum X + Xᵀ counts twice); their distances are n1 d1 + n2 d2 with
+# d1 = 2 a_b, d2 = 2 (a_c - a_b) (eq. 6), in the groups (0, 0), (1, 0), (0, 1),
+# (1, 1) and (2, 1) of the lags 0, d1, d2, d1 + d2, 2 d1 + d2
+_PAIR_J = np.array([0, 0, 0, 0, 1, 1, 1, 2, 2, 3])
+_PAIR_K = np.array([0, 1, 2, 3, 1, 2, 3, 2, 3, 3])
+_PAIR_WEIGHT = np.where(_PAIR_J == _PAIR_K, 0.5, 1.0)
+_PAIR_LAG = np.array([0, 1, 3, 4, 0, 2, 3, 0, 1, 0])
+_LAG_WEIGHTS = np.zeros((5, 4, 4))
+_LAG_WEIGHTS[_PAIR_LAG, _PAIR_J, _PAIR_K] = _PAIR_WEIGHT
+# offsets @ _DIST_LAGS: the ten distances offset_j - offset_k, then the lags 0, d1 = offset_1 -
+# offset_2, d2 = offset_2 - offset_3, d1 + d2 and 2 d1 + d2
+_DIST_LAGS = np.zeros((4, 15))
+_DIST_LAGS[_PAIR_J, np.arange(10)] += 1.0
+_DIST_LAGS[_PAIR_K, np.arange(10)] -= 1.0
+_DIST_LAGS[:, 11:] = np.array([[1, 0, 1, 2], [-1, 1, 0, -1], [0, -1, -1, -1], [0, 0, 0, 0]])
+
+
+def residue_tables(
+    poles: np.ndarray, rG: np.ndarray, M_GG: np.ndarray, offsets: np.ndarray
+) -> BatchTables:
+    """The speed-independent tables of :func:`railss.covariance.batched.covariance_batch`.
+
+    Parameters
+    ----------
+    poles, rG, M_GG : ndarray
+        :attr:`railss.covariance.spectral.SpectralModel.weighted_poles` of one vehicle.
+    offsets : ndarray, shape (4,)
+        The axle offsets of eq. (6) (:func:`railss.track.excitation.axle_offsets`).
+
+    Returns
+    -------
+    BatchTables
+        Poles, lags, the lag-sum table, residues, the axle-pair distances and
+        the intervals of ``V Ω`` of the Lyapunov fallback (whatever the track).
+    """
+    half, lags, T, r_flat, dist = stack_tables(poles[None], rG[None], M_GG[None], offsets[None])
+    # |u + p| < gap u for u = V Ω: (1 - gap²) u² + 2 Re p u + |p|² < 0 between two
+    # roots, which are real only for poles with |Im p| < gap |Re p| / sqrt(1 - gap²)
+    near = []
+    for q in poles[np.abs(poles.imag) < GAP * np.abs(poles.real)].tolist():
+        disc = q.real**2 - (1 - GAP**2) * abs(q) ** 2
+        if disc > 0:
+            u = np.array([-q.real - disc**0.5, -q.real + disc**0.5]) / (1 - GAP**2)
+            near.append(u)
+    near = np.array(near).reshape(-1, 2)
+    return BatchTables(half[0], lags[0], T[0], r_flat[0], dist[0], near)
+
+
+def stack_tables(
+    poles: np.ndarray, rG: np.ndarray, M_GG: np.ndarray, offsets: np.ndarray
+) -> tuple[np.ndarray, ...]:
+    """The tables of :func:`residue_tables` for a stack of vehicles (leading axis).
+
+    Parameters
+    ----------
+    poles, rG, M_GG : ndarray
+        :func:`railss.covariance.spectral.weighted_residues` of each vehicle, shapes
+        (nv, n), (nv, 4, n, nc) and (nv, n, n); every vehicle with as many
+        poles of ``Im p >= 0``.
+    offsets : ndarray, shape (nv, 4)
+        :func:`railss.covariance.spectral.axle_offsets` of each vehicle.
+
+    Returns
+    -------
+    half, lags, T, r_half, dist : ndarray
+        The fields of :func:`residue_tables` but ``near``, each with a leading
+        axis of the vehicles.
+    """
+    nv, nc = rG.shape[0], rG.shape[-1]
+    keep = np.nonzero(poles.imag >= 0)[1].reshape(nv, -1)
+    nh = keep.shape[1]
+    at = (np.arange(nv)[:, None], keep)
+    half = poles[at]
+    factor = np.where(half.imag > 0, 2.0, 1.0)
+    r_h = np.swapaxes(rG.swapaxes(1, 2)[at], 1, 2) * factor[:, None, :, None]
+    # U_k(p) = G_k(-p) = Σ_q rG[k, q] / (-(p + q)): the sum over the second pole
+    Gm_h = np.matmul(M_GG[at][:, None], rG)  # Gm_h[k, p] = G_k(-p) for the poles kept
+    # distances d_jk >= 0 (axle j ahead of axle k) and the five lags, linear in the offsets
+    dist_lags = np.matmul(offsets[:, None, :], _DIST_LAGS)[:, 0]
+    dist, lags = dist_lags[:, :10], dist_lags[:, 10:]
+    Y = np.matmul(_LAG_WEIGHTS, Gm_h.reshape(nv, 1, 4, -1)).reshape(nv, 5, 4, nh, nc)
+    # T[lag, p] = Σ_jk w r_jp G_k(-p)ᵀ over the pairs of that lag
+    T = np.matmul(np.transpose(r_h, (0, 2, 3, 1))[:, None], np.swapaxes(Y, 2, 3))
+    T = _interleave_rows(T.reshape(nv, 5 * nh, nc * nc))
+    r_flat = np.swapaxes(r_h, 1, 2).reshape(nv, nh, 4 * nc)
+    return half, lags, T, np.stack([r_flat.real, r_flat.imag], axis=1), dist
