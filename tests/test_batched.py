@@ -5,7 +5,6 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 from railss.covariance.batched import covariance_batch, fallback_speeds
-from railss.covariance.tables import _PAIR_J, _PAIR_K, _PAIR_LAG
 from railss.covariance.profile import _shape_rows
 from railss.covariance.spectral import (
     _GAP,
@@ -14,6 +13,7 @@ from railss.covariance.spectral import (
     covariance_residue,
     spectral_model,
 )
+from railss.covariance.tables import _PAIR_J, _PAIR_K, _PAIR_LAG
 from railss.model.eom import carbody_shape, model_bending
 from railss.ride.comfort_index import comfort
 from railss.ride.comfort_profile import profile_from_covariance, profile_max

@@ -28,7 +28,6 @@ from ..covariance.spectral import spectral_model
 from ..errors import InputError
 from ..io.figure import save_figure
 from ..io.output import atomic_dir, check_dir_target, output_errors
-from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .sweep import sweep
 
@@ -60,9 +59,8 @@ def _sweep(axes, vehicle, **kw):
     does: an undamped or overflowing vehicle raises the same :class:`InputError`);
     a case that still fails raises instead of leaving a gap in the figure.
     """
-    vehicle = as_vehicle(vehicle)
     for model in ("flexible", "rigid"):  # comfort's order: the same error for the same vehicle
-        spectral_model(vehicle, model)
+        spectral_model(vehicle, model)  # the public entry point checks the vehicle
     result = sweep(axes, vehicle, n_profile=0, **kw)
     failed = result.failures
     if failed:
