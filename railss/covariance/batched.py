@@ -17,7 +17,7 @@ import numpy as np
 from ..track.excitation import shaping_factor
 from .integral import covariance_integral
 from .spectral import SpectralModel, covariance_lyapunov
-from .tables import _PAIR_J, _PAIR_K, _PAIR_WEIGHT, GAP, BatchTables
+from .tables import _PAIR_J, _PAIR_K, _PAIR_WEIGHT, GAP, _BatchTables
 
 __all__ = [
     "batch_tables",
@@ -29,7 +29,7 @@ __all__ = [
 ]
 
 
-def batch_tables(sm: SpectralModel) -> BatchTables:
+def batch_tables(sm: SpectralModel) -> _BatchTables:
     """The speed-independent tables of :func:`covariance_batch` (kept on ``sm``).
 
     :attr:`SpectralModel.batch_tables`, made by :func:`railss.covariance.tables.residue_tables`.
@@ -47,7 +47,7 @@ def batch_tables(sm: SpectralModel) -> BatchTables:
     return sm.batch_tables
 
 
-def _shaping_weights(tb: BatchTables, Oc: float, Or: float) -> np.ndarray:
+def _shaping_weights(tb: _BatchTables, Oc: float, Or: float) -> np.ndarray:
     """(..., 2, 4, 4): pair weights ``w e^{-Ω d_jk}`` of the shaping poles -V Ω_c, -V Ω_r."""
     W = np.zeros((*tb.dist.shape[:-1], 2, 4, 4))
     decay = np.exp(-np.array([[Oc], [Or]]) * tb.dist[..., None, :])
@@ -165,7 +165,7 @@ def covariance_batch(sm: SpectralModel, V, A) -> np.ndarray:
     return out
 
 
-def covariance_rows(tables: BatchTables, V: np.ndarray, A) -> np.ndarray:
+def covariance_rows(tables: _BatchTables, V: np.ndarray, A) -> np.ndarray:
     """The residue form of :func:`covariance_batch`, each speed with its own vehicle's tables.
 
     Parameters
@@ -189,7 +189,7 @@ def covariance_rows(tables: BatchTables, V: np.ndarray, A) -> np.ndarray:
     return _residue_rows(tables, np.asarray(V, dtype=float), c0, Oc, Or)
 
 
-def _residue_rows(tb: BatchTables, Vf: np.ndarray, c0: float, Oc: float, Or: float):
+def _residue_rows(tb: _BatchTables, Vf: np.ndarray, c0: float, Oc: float, Or: float):
     """Σ at the speeds Vf from the tables, shared (one vehicle) or one per speed."""
     nc = tb.r_half.shape[-1] // 4
     m, p = len(Vf), tb.half

@@ -45,7 +45,7 @@ from ..track.excitation import axle_offsets, shaping_factor
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .lyapunov import _pair_lags, covariance_lyapunov, lagged_lyapunov
-from .tables import GAP, BatchTables, residue_tables
+from .tables import GAP, _BatchTables, residue_tables
 
 __all__ = [
     "SpectralModel",
@@ -200,7 +200,7 @@ class SpectralModel(Derived):
         return np.swapaxes(np.matmul(1.0 / (s[:, None] - poles), r), 0, 1)
 
     @cached_property
-    def batch_tables(self) -> BatchTables:
+    def batch_tables(self) -> _BatchTables:
         """The speed-independent tables of :func:`railss.covariance.batched.covariance_batch`."""
         return residue_tables(*self.weighted_poles, axle_offsets(self.vehicle))
 

@@ -34,7 +34,7 @@ from ..track.excitation import axle_offsets, shaping_factor
 from ..vehicle.params import Vehicle
 from .batched import covariance_rows
 from .spectral import _GAP, weighted_residues
-from .tables import BatchTables, stack_tables
+from .tables import _BatchTables, stack_tables
 
 __all__ = [
     "CASE_SECONDS",
@@ -134,7 +134,7 @@ def stack_prepare(vehicles: list[Vehicle], model: str, standard: str = "en12299"
         same = np.flatnonzero(nh == count)
         group[index[same]], row[index[same]] = g, np.arange(len(same))
         fields = stack_tables(poles[same], rG[same], M_GG[same], offsets[same])
-        all_tables.append(BatchTables(*fields, None))
+        all_tables.append(_BatchTables(*fields, None))
         all_poles.append(poles[same])
     return VehicleStack(model, standard, group, row, tuple(all_poles), tuple(all_tables))
 
@@ -183,7 +183,7 @@ def stack_covariances(
         done[idx[near]] = False
         idx, r = idx[~near], r[~near]
         if len(idx):
-            picked = BatchTables(tb.half[r], tb.lags[r], tb.T[r], tb.r_half[r], tb.dist[r], None)
+            picked = _BatchTables(tb.half[r], tb.lags[r], tb.T[r], tb.r_half[r], tb.dist[r], None)
             sigma[idx] = covariance_rows(picked, V[idx], track)
     return sigma, done
 

@@ -15,13 +15,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["GAP", "BatchTables", "residue_tables", "stack_tables"]
+__all__ = ["GAP", "residue_tables", "stack_tables"]
 
 GAP = 1e-3
 """Relative distance below which two poles count as coinciding (the Lyapunov fallback)."""
 
 
-class BatchTables(NamedTuple):
+class _BatchTables(NamedTuple):
     """Speed-independent parts of the residue form, for :func:`covariance_batch`.
 
     One pole of each complex-conjugate pair is kept (``half``), with the
@@ -72,7 +72,7 @@ _DIST_LAGS[:, 11:] = np.array([[1, 0, 1, 2], [-1, 1, 0, -1], [0, -1, -1, -1], [0
 
 def residue_tables(
     poles: np.ndarray, rG: np.ndarray, M_GG: np.ndarray, offsets: np.ndarray
-) -> BatchTables:
+) -> _BatchTables:
     """The speed-independent tables of :func:`railss.covariance.batched.covariance_batch`.
 
     Parameters
@@ -84,7 +84,7 @@ def residue_tables(
 
     Returns
     -------
-    BatchTables
+    _BatchTables
         Poles, lags, the lag-sum table, residues, the axle-pair distances and
         the intervals of ``V Ω`` of the Lyapunov fallback (whatever the track).
     """
@@ -98,7 +98,7 @@ def residue_tables(
             u = np.array([-q.real - disc**0.5, -q.real + disc**0.5]) / (1 - GAP**2)
             near.append(u)
     near = np.array(near).reshape(-1, 2)
-    return BatchTables(half[0], lags[0], T[0], r_flat[0], dist[0], near)
+    return _BatchTables(half[0], lags[0], T[0], r_flat[0], dist[0], near)
 
 
 def stack_tables(
