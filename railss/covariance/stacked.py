@@ -32,8 +32,9 @@ from ..model.poles import stack_poles
 from ..standards.weighting import wab_poles_residues
 from ..track.excitation import axle_offsets, shaping_factor
 from ..vehicle.params import Vehicle
-from .batched import _BatchTables, covariance_rows, stack_tables
+from .batched import covariance_rows
 from .spectral import _GAP, weighted_residues
+from .tables import _BatchTables, stack_tables
 
 __all__ = [
     "CASE_SECONDS",
