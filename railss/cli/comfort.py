@@ -29,7 +29,13 @@ HELP = (
     "comfort index N_MV (and Wz, ISO 2631 a_w, VDV) at points of the carbody, per speed and model"
 )
 
-_OPTIONS = {**ENGINE_OPTIONS, "index": "--index", "duration": "--duration"}
+_OPTIONS = {
+    **ENGINE_OPTIONS,
+    "index": "--index",
+    "duration": "--duration",
+    "gradient": "--gradient",
+    "track": "--track",
+}
 
 ACTUATOR_KEYS = ("speed_kmh", "model", "name", "force_rms_N", "stroke_rms_m")
 """Keys of each entry of the JSON ``actuators`` list (with --skyhook or --controller)."""
@@ -57,6 +63,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--duration",
         metavar="SECONDS",
         help="run length T, s: adds the vibration dose value VDV = (3T)^(1/4) a_w (Wk)",
+    )
+    parser.add_argument(
+        "--suspension",
+        action="store_true",
+        help="add the r.m.s. suspension outputs: d_sec, d_prim, Q_dyn, Q_ratio (exact)",
+    )
+    parser.add_argument(
+        "--profile",
+        action="store_true",
+        help="add the maximum of N_MV along the whole carbody per speed and model",
+    )
+    parser.add_argument(
+        "--gradient",
+        metavar="NAMES",
+        help="exact dN_MV/dp of every row for these vehicle parameters, comma-separated "
+        "(k_zc,c_zc,...; SI per unit of the parameter)",
     )
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     add_controller_options(parser)
@@ -118,14 +140,23 @@ def run(args: argparse.Namespace) -> int:
             index=args.index,
             duration=duration,
             engine=engine,
+            suspension=args.suspension,
+            profile=args.profile,
+            gradient=args.gradient,
             **extra,
         )
     if args.json:
         keys = ("speed_kmh", "model", "point", "x_m", "N_MV", *result.columns[6:])
         data = result.to_dict()
         payload = {"results": [{k: row[k] for k in keys} for row in data["results"]]}
+        if args.gradient is not None:
+            for out, row in zip(payload["results"], data["results"], strict=True):
+                out["gradient"] = row["gradient"]
         if K is not None:
             payload["actuators"] = [{k: a[k] for k in ACTUATOR_KEYS} for a in data["actuators"]]
+        for key in ("suspension", "profile"):
+            if getattr(args, key):
+                payload[key] = data.get(key, [])
         emit_json(payload)
     else:
         print(result.table())

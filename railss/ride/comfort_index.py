@@ -52,6 +52,7 @@ from ..track.spectra import as_speeds, check_speed
 from ..track.standard import track_spectrum
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
+from .comfort_gradient import with_design
 from .comfort_result import COMFORT_COLUMNS, ComfortResult, ComfortRow
 from .comfort_result import _data_frame as _data_frame  # railss.studies.result uses it
 
@@ -247,6 +248,10 @@ def comfort(
     duration: float | None = None,
     engine: Engine | None = None,
     controller=None,
+    suspension: bool = False,
+    profile: bool = False,
+    gradient=None,
+    controller_gradient=None,
 ) -> ComfortResult:
     """N_MV (eq. 29), the weighted r.m.s. acceleration and other comfort indices per point.
 
@@ -291,6 +296,21 @@ def comfort(
         (:func:`railss.active.closedloop.closed_loop`),
         on any track (the method of :func:`railss.track.excitation.closed_loop_track`): the
         result then holds the actuator table too; it runs here, not on ``engine``.
+    suspension : bool
+        Also the r.m.s. of the suspension outputs (``d_sec``, ``d_prim``,
+        ``Q_dyn``, ``Q_ratio``; :mod:`railss.covariance.suspension`), exact,
+        in :attr:`ComfortResult.suspension`; in closed loop with a controller.
+    profile : bool
+        Also the maximum of N_MV along the whole carbody per (model, speed),
+        in :attr:`ComfortResult.profile`.
+    gradient : str or iterable of str, optional
+        Vehicle parameters (:data:`railss.model.sensitivity.PARAMETERS`): each
+        row gets ``gradient = {name: dN_MV/dp}`` (and ``index_gradient`` for
+        the other indices), the suspension and profile rows likewise; exact
+        (:mod:`railss.ride.comfort_gradient`).
+    controller_gradient : mapping, optional
+        ``{name: (dA_k, dB_k, dC_k, dD_k)}``: derivatives of the controller's
+        realization with respect to its own parameters, differentiated too.
 
     Returns
     -------
@@ -306,6 +326,14 @@ def comfort(
     method = _track_method(method, spec)
     standard = check_standard(standard)
     names, duration = _resolve_indices(index, duration)
+    if suspension or profile or gradient is not None or controller_gradient:
+        result = comfort(
+            vehicle, speeds, models=models, at=at, x=x, track=spec, method=method,
+            standard=standard, index=names, duration=duration, engine=engine,
+            controller=controller,
+        )  # fmt: skip
+        design = (suspension, profile, gradient, controller, controller_gradient)
+        return with_design(result, vehicle, models, speeds, points, spec, standard, *design)
     if controller is not None:
         options = (vehicle, speeds, models, points, spec, method, standard, names, duration)
         return _comfort_closed_loop(*options, controller)

@@ -20,6 +20,7 @@ import numpy as np
 from ..active.loopcov import ActuatorRow, actuator_table
 from ..errors import InputError
 from ..standards.indices import INDICES, row_value
+from .suspension_result import ProfileMaxRow, SuspensionRow, profile_lines, suspension_table
 
 __all__ = ["COMFORT_COLUMNS", "ComfortResult", "ComfortRow"]
 
@@ -36,6 +37,16 @@ def _data_frame(records: list[dict[str, object]], columns: Sequence[str]):
     return pd.DataFrame(records, columns=list(columns))
 
 
+def _flat(d: dict) -> dict:
+    """A row's dict with its gradients as columns ``dN_MV/d<p>`` (``d<name>/d<p>``)."""
+    out = {k: v for k, v in d.items() if not k.startswith("gradient")}
+    for key, grad in d.items():
+        if key.startswith("gradient"):
+            of = key[len("gradient_") :] or next(k for k in ("rms", "N_max", "N_MV") if k in d)
+            out.update({f"d{of}/d{p}": g for p, g in grad.items()})
+    return out
+
+
 def _extra(indices: Sequence[str]) -> list[str]:
     """The indices other than ``nmv`` (whose value is the N_MV field), in order."""
     return [name for name in indices if name != "nmv"]
@@ -45,8 +56,10 @@ def _column(name: str) -> str:
     return INDICES[name].column
 
 
-def _actuator_lines(rows) -> list[str]:
-    return ["", actuator_table(rows)] if rows else []
+def _actuator_lines(rows, suspension=(), profile=()) -> list[str]:
+    out = ["", actuator_table(rows)] if rows else []
+    out += ["", suspension_table(suspension)] if suspension else []
+    return out + (["", profile_lines(profile)] if profile else [])
 
 
 @dataclass(frozen=True)
@@ -71,6 +84,11 @@ class ComfortRow:
         The other indices asked for, by name (``sperling``, ``iso2631-1``,
         ``iso2631-4``, ``vdv``; :data:`railss.standards.indices.INDICES`); empty for
         N_MV alone.
+    gradient : dict of str to float
+        dN_MV/dp per named parameter, SI per unit of the parameter
+        (``comfort(..., gradient=[...])``); empty otherwise.
+    index_gradient : dict of str to dict
+        The same for each other index, by index name.
     """
 
     speed_kmh: float
@@ -80,6 +98,8 @@ class ComfortRow:
     N_MV: float
     a_w_rms: float
     indices: dict[str, float] = field(default_factory=dict, hash=False)
+    gradient: dict[str, float] = field(default_factory=dict, hash=False)
+    index_gradient: dict[str, dict[str, float]] = field(default_factory=dict, hash=False)
 
     def value(self, index: str = "nmv") -> float:
         """The value of one comfort index in this row.
@@ -115,6 +135,10 @@ class ComfortRow:
         }
         for name, val in self.indices.items():
             out[_column(name)] = val
+        if self.gradient:
+            out["gradient"] = dict(self.gradient)
+        for name, grad in self.index_gradient.items():
+            out[f"gradient_{_column(name)}"] = dict(grad)
         return out
 
 
@@ -137,6 +161,12 @@ class ComfortResult:
     actuators : tuple of ActuatorRow
         With a controller in the loop, force, stroke and mean power of each
         actuator per (model, speed) (:class:`railss.active.loopcov.ActuatorRow`).
+    suspension : tuple of SuspensionRow
+        With ``suspension=True``, the r.m.s. of the suspension outputs per
+        (model, speed) (:class:`railss.ride.suspension_result.SuspensionRow`).
+    profile : tuple of ProfileMaxRow
+        With ``profile=True``, the maximum of N_MV along the carbody per
+        (model, speed) (:class:`railss.ride.suspension_result.ProfileMaxRow`).
     """
 
     rows: tuple[ComfortRow, ...]
@@ -145,6 +175,8 @@ class ComfortResult:
     indices: tuple[str, ...] = ("nmv",)
     duration: float | None = None
     actuators: tuple[ActuatorRow, ...] = ()
+    suspension: tuple[SuspensionRow, ...] = ()
+    profile: tuple[ProfileMaxRow, ...] = ()
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -245,24 +277,41 @@ class ComfortResult:
             with a controller also ``"actuators"`` (:meth:`ActuatorRow.to_dict`).
         """
         out = {"results": [r.to_dict() for r in self.rows]}
-        return out | (
-            {"actuators": [r.to_dict() for r in self.actuators]} if self.actuators else {}
-        )
+        for key in ("actuators", "suspension", "profile"):
+            if getattr(self, key):
+                out[key] = [r.to_dict() for r in getattr(self, key)]
+        return out
 
-    def to_pandas(self):
+    def to_pandas(self, table: str = "comfort"):
         """The rows as a table.
+
+        Parameters
+        ----------
+        table : {'comfort', 'suspension', 'profile'}
+            The comfort rows (with a column ``dN_MV/d<p>`` per gradient
+            parameter), the suspension outputs or the profile maxima.
 
         Returns
         -------
         pandas.DataFrame
-            One row per (model, speed, point), with the columns :attr:`columns`.
+            One row per (model, speed, point), with the columns :attr:`columns`
+            (and the gradients); one per (model, speed, output) for
+            ``suspension``; one per (model, speed) for ``profile``.
 
         Raises
         ------
         InputError
             When pandas is not installed.
         """
-        return _data_frame([r.to_dict() for r in self.rows], self.columns)
+        if table in ("suspension", "profile"):
+            rows = getattr(self, table)
+            records = [_flat(r.to_dict()) for r in rows]
+            return _data_frame(records, list(records[0]) if records else [])
+        if table != "comfort":
+            raise InputError("table", table, "must be comfort, suspension or profile")
+        records = [_flat(r.to_dict()) for r in self.rows]
+        extra = [k for k in (records[0] if records else {}) if k.startswith("d")]
+        return _data_frame(records, [*self.columns, *extra])
 
     def table(self) -> str:
         """A readable table; ``*`` marks the critical point of each (model, speed).
@@ -297,13 +346,13 @@ class ComfortResult:
             lines.append(line.rstrip())
         if not extra:
             lines.append("* critical point (largest N_MV) of each model and speed")
-            return "\n".join(lines + _actuator_lines(self.actuators))
+            return "\n".join(lines + _actuator_lines(self.actuators, self.suspension, self.profile))
         lines.append("* critical point (largest value of the column) of each model and speed")
         units = ", ".join(f"{_column(n)} in {INDICES[n].unit}" for n in extra if INDICES[n].unit)
         if units:
             vdv = f"; VDV over T = {self.duration:g} s" if "vdv" in self.indices else ""
             lines.append(f"({units}{vdv})")
-        return "\n".join(lines + _actuator_lines(self.actuators))
+        return "\n".join(lines + _actuator_lines(self.actuators, self.suspension, self.profile))
 
     __str__ = table
 

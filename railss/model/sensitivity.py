@@ -1,0 +1,244 @@
+r"""Derivatives of the model matrices with respect to the vehicle's continuous parameters.
+
+The matrices of eqs. (7)-(22) are sums of a geometry's unit matrices
+(:mod:`railss.model.assembly`) weighted by the coefficients ``k``, ``c`` and
+the mass diagonal ``m`` of :func:`~railss.model.assembly.suspension_values`.
+For a parameter ``p`` that leaves the geometry alone, therefore,
+
+.. math::  \partial_p \mathbf K = \sum_i \partial_p k_i\,\mathbf U_i, \quad
+           \partial_p \mathbf C = \sum_i \partial_p c_i\,\mathbf U_i, \quad
+           \partial_p \mathbf M = \operatorname{diag}(\partial_p m), \quad
+           \partial_p \mathbf R = \partial_p k_{zb}\,\mathbf U_R, \quad
+           \partial_p \mathbf P = \partial_p c_{zb}\,\mathbf U_R,
+
+exactly.  :data:`PARAMETERS` maps each differentiable name to the function
+that gives ``(∂k, ∂c, ∂m)``: the registry is data, and a new vehicle element
+(suspended equipment, say) adds its own entries with :func:`register`.
+
+The geometry (``L``, ``a_c``, ``a_b``, ``h_c``, ``h_b``) is not in it: ``a_c``
+and ``a_b`` move the axles and so change the delays of eq. (6), and every one
+of them changes the unit matrices themselves; :func:`check_parameters`
+refuses them by name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+
+import numpy as np
+
+from ..errors import InputError
+from ..vehicle.beam import beam_modes
+from ..vehicle.modaldata import BeamCarbody
+from ..vehicle.params import Vehicle
+from .assembly import suspension_values
+
+__all__ = [
+    "GEOMETRY",
+    "PARAMETERS",
+    "check_parameters",
+    "coefficient_tangents",
+    "first_order_tangents",
+    "register",
+]
+
+Tangent = Callable[[Vehicle, int], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+GEOMETRY = ("L", "a_c", "a_b", "h_c", "h_b")
+"""Parameters that change the unit matrices (and, for a_c and a_b, the axle delays)."""
+
+PARAMETERS: dict[str, Tangent] = {}
+"""Differentiable parameter name -> ``f(vehicle, n_bending) -> (∂k, ∂c, ∂m)``."""
+
+# the mass-diagonal positions of m_c, J_c and, after the nb modal masses, m_b and J_b
+_BOGIE_MASS = {"m_b": (0, 2, 3, 5), "J_b": (1, 4)}
+
+
+def register(name: str, tangent: Tangent) -> None:
+    """Add a differentiable parameter.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's public name.
+    tangent : callable
+        ``tangent(vehicle, n_bending)`` returns ``(∂k, ∂c, ∂m)``, arrays of the
+        shapes of :func:`~railss.model.assembly.suspension_values`' rows.
+    """
+    PARAMETERS[name] = tangent
+
+
+def _zeros(nb: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return np.zeros(4 + nb), np.zeros(4 + nb), np.zeros(8 + nb)
+
+
+def _suspension(index: int, damper: bool) -> Tangent:
+    def tangent(vehicle: Vehicle, nb: int):
+        dk, dc, dm = _zeros(nb)
+        (dc if damper else dk)[index] = 1.0
+        return dk, dc, dm
+
+    return tangent
+
+
+def _beam_modal(vehicle: Vehicle, nb: int) -> tuple[np.ndarray, np.ndarray]:
+    """Modal masses and stiffnesses of the beam (eq. 5)."""
+    k, _, m = suspension_values([vehicle], nb)
+    return m[0, 2 : 2 + nb], k[0, 4:]
+
+
+def _mass(name: str) -> Tangent:
+    def tangent(vehicle: Vehicle, nb: int):
+        dk, dc, dm = _zeros(nb)
+        if name in ("m_c", "J_c"):
+            dm[0 if name == "m_c" else 1] = 1.0
+        else:
+            dm[2 + nb + np.array(_BOGIE_MASS[name])] = 1.0
+        if name == "m_c" and nb and isinstance(vehicle.carbody, BeamCarbody):
+            # m_mn = (m_c / L) ∫X², and c_mn = 2 zeta_s sqrt(k_mn m_mn) follows it
+            mm, km = _beam_modal(vehicle, nb)
+            dmm = np.asarray(beam_modes(vehicle.L, nb).modal_mass, float) / vehicle.L
+            dm[2 : 2 + nb] = dmm
+            dc[4:] = vehicle.zeta_s * np.sqrt(km / mm) * dmm
+        return dk, dc, dm
+
+    return tangent
+
+
+def _beam_only(name: str, vehicle: Vehicle) -> None:
+    if not isinstance(vehicle.carbody, BeamCarbody):
+        rule = "is not used with modal data (the modes' own frequencies and damping are)"
+        raise InputError("gradient", name, rule)
+
+
+def _EI(vehicle: Vehicle, nb: int):
+    _beam_only("EI", vehicle)
+    dk, dc, dm = _zeros(nb)
+    if nb:
+        mm, km = _beam_modal(vehicle, nb)
+        dk[4:] = np.asarray(beam_modes(vehicle.L, nb).modal_curvature, float)
+        dc[4:] = vehicle.zeta_s * np.sqrt(mm / km) * dk[4:]
+    return dk, dc, dm
+
+
+def _zeta_s(vehicle: Vehicle, nb: int):
+    _beam_only("zeta_s", vehicle)
+    dk, dc, dm = _zeros(nb)
+    if nb:
+        mm, km = _beam_modal(vehicle, nb)
+        dc[4:] = 2 * np.sqrt(km * mm)
+    return dk, dc, dm
+
+
+for _i, _e in enumerate(("zc", "thc", "xc", "zb")):
+    register(f"k_{_e}", _suspension(_i, damper=False))
+    register(f"c_{_e}", _suspension(_i, damper=True))
+for _name in ("m_c", "J_c", "m_b", "J_b"):
+    register(_name, _mass(_name))
+register("EI", _EI)
+register("zeta_s", _zeta_s)
+
+
+def check_parameters(names: str | Iterable[str] | None) -> tuple[str, ...]:
+    """The parameter names of a gradient request, checked.
+
+    Parameters
+    ----------
+    names : str, iterable of str or None
+        Names of :data:`PARAMETERS`; a comma-separated string is split.
+
+    Returns
+    -------
+    tuple of str
+        In the order given, each once; empty for ``None``.
+
+    Raises
+    ------
+    InputError
+        Named ``gradient``, for a geometry parameter (it moves the axles or
+        changes the unit matrices) or an unknown name.
+    """
+    if names is None:
+        return ()
+    if isinstance(names, str):
+        names = [n.strip() for n in names.split(",") if n.strip()]
+    out = []
+    for name in names:
+        if name in GEOMETRY:
+            rule = (
+                "changes the geometry (the unit matrices and, for a_c and a_b, the axle "
+                "delays of eq. 6): its gradient is not offered"
+            )
+            raise InputError("gradient", name, rule)
+        if name not in PARAMETERS:
+            rule = f"must be a continuous parameter: {', '.join(PARAMETERS)}"
+            raise InputError("gradient", name, rule)
+        if name not in out:
+            out.append(name)
+    if not out:
+        raise InputError("gradient", list(names), "must name at least one parameter")
+    return tuple(out)
+
+
+def coefficient_tangents(
+    vehicle: Vehicle, nb: int, names: Iterable[str]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(∂k, ∂c, ∂m)`` of each named parameter, stacked: shapes (q, 4 + nb), (q, 8 + nb).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    nb : int
+        Bending modes of the model.
+    names : iterable of str
+        Names of :data:`PARAMETERS` (:func:`check_parameters`).
+
+    Returns
+    -------
+    dk, dc, dm : ndarray
+    """
+    parts = [PARAMETERS[name](vehicle, nb) for name in names]
+    return tuple(np.array([p[i] for p in parts]).reshape(len(parts), -1) for i in range(3))
+
+
+def first_order_tangents(
+    eom, units, dk: np.ndarray, dc: np.ndarray, dm: np.ndarray, *, forces: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """Tangents of ``(A, B)`` of :func:`railss.model.statespace.first_order`, per parameter.
+
+    With ``∂(M⁻¹X) = M⁻¹(∂X − ∂M M⁻¹ X)`` for ``X = K, C, R, P, B_f``
+    (``B_f`` is geometric, so only the mass term moves it).
+
+    Parameters
+    ----------
+    eom : EquationsOfMotion
+        The model (diagonal M), as :func:`railss.model.eom.unit_model` builds it.
+    units : Units
+        Its geometry's unit matrices.
+    dk, dc, dm : ndarray
+        :func:`coefficient_tangents`.
+    forces : bool
+        Also the columns of the actuator forces, as ``first_order(forces=True)``.
+
+    Returns
+    -------
+    dA : ndarray, shape (q, 2n, 2n)
+    dB : ndarray, shape (q, 2n, 8) or (q, 2n, 8 + f)
+    """
+    n, q = eom.n_dof, len(dk)
+    minv = 1.0 / np.diag(eom.M)
+    U = units.U.reshape(len(units.U), -1)
+    dK, dC = ((x @ U).reshape(q, n, n) for x in (dk, dc))
+    dR, dP = dk[:, 3, None, None] * units.U_R, dc[:, 3, None, None] * units.U_R
+    inputs = [eom.R, eom.P] + ([eom.Bf] if forces else [])
+    dX = [dR, dP] + ([np.zeros((q, *eom.Bf.shape))] if forces else [])
+
+    def scaled(d, X):  # ∂(M⁻¹X)
+        return minv[:, None] * (d - (dm * minv)[:, :, None] * X)
+
+    dA = np.zeros((q, 2 * n, 2 * n))
+    dA[:, n:, :n] = -scaled(dK, eom.K)
+    dA[:, n:, n:] = -scaled(dC, eom.C)
+    dB = np.zeros((q, 2 * n, sum(X.shape[1] for X in inputs)))
+    dB[:, n:] = np.concatenate([scaled(d, X) for d, X in zip(dX, inputs, strict=True)], axis=2)
+    return dA, dB

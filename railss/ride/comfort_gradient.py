@@ -1,0 +1,294 @@
+r"""Exact gradients of the comfort rows, the suspension outputs and the profile maximum.
+
+One call, :func:`design_evaluation`, gives for a vehicle, speeds, a model, a
+track and optionally a controller the values **and** the derivatives with
+respect to named parameters of
+
+* N_MV (eq. 29) and the other indices at points:
+  ``dN/dθ = 6 Φ⁻¹(0.95) φ dΣ φᵀ / (2σ)`` with ``dΣ/dθ`` of
+  :func:`railss.covariance.gradient.covariance_tangents` (a power-law index
+  ``c σ^k`` has ``k · value / σ · dσ/dθ``);
+* the maximum of N_MV along the carbody: Danskin's theorem, the derivative
+  at the arg-max ``x_max`` held fixed;
+* the r.m.s. of the suspension outputs (:mod:`railss.covariance.suspension`).
+
+This is what :func:`railss.ride.comfort_index.comfort` calls for
+``suspension=True``, ``profile=True`` or ``gradient=[...]``, and what an
+optimiser calls directly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..active.closedloop import closed_loop
+from ..active.loopgrad import check_controller_tangents, loop_channels
+from ..covariance.gradient import (
+    covariance_tangents,
+    lyapunov_tangents,
+    near_speeds,
+    residue_form,
+)
+from ..covariance.profile import variance_max
+from ..covariance.suspension import (
+    LOAD_TANGENTS,
+    SUSPENSION_OUTPUTS,
+    passive_channels,
+    static_axle_loads,
+)
+from ..errors import InputError
+from ..model.eom import model_bending
+from ..model.sensitivity import check_parameters
+from ..standards.indices import INDICES
+from ..track.excitation import axle_offsets
+from ..vehicle.carbody import carbody_shape
+from ..vehicle.params import Vehicle
+from .suspension_result import ProfileMaxRow, SuspensionRow
+
+__all__ = ["DesignEvaluation", "design_evaluation", "index_exponent", "with_design"]
+
+_K_NMV = 6 * 1.6448536269514722  # 6 Φ⁻¹(0.95), eq. (29)
+
+
+@dataclass(frozen=True)
+class DesignEvaluation:
+    """Values and gradients of one (vehicle, model) at the speeds.
+
+    Attributes
+    ----------
+    names : tuple of str
+        The parameters, vehicle's then the controller's.
+    speeds_kmh : ndarray, shape (S,)
+    N, dN : ndarray, shapes (S, P) and (q, S, P)
+        N_MV at the points and its gradient.
+    index, d_index : dict of str to ndarray
+        The other indices at the points, and their gradients.
+    suspension : tuple of SuspensionRow
+    profile : tuple of ProfileMaxRow
+    """
+
+    names: tuple[str, ...]
+    speeds_kmh: np.ndarray
+    N: np.ndarray
+    dN: np.ndarray
+    index: dict
+    d_index: dict
+    suspension: tuple
+    profile: tuple
+
+
+def index_exponent(name: str) -> float:
+    """The exponent k of an index ``value = c σ^k`` (each of :data:`INDICES` is a power law)."""
+    ix = INDICES[name]
+    duration = 1.0 if ix.needs_duration else None
+    v1, v2, v4 = (float(ix.value(np.array(s), duration)) for s in (0.1, 0.2, 0.4))
+    k, k2 = np.log2(v2 / v1), np.log2(v4 / v2)
+    if not abs(k - k2) < 1e-9 * abs(k):
+        raise InputError("index", name, "has no exact gradient (not a power law of the r.m.s.)")
+    return float(k)
+
+
+def _solve(ch, offsets, V, track, standard):
+    """Σ and dΣ at each speed: the residue form, the Lyapunov form where poles meet."""
+    f = residue_form(ch, standard)
+    S, dS = covariance_tangents(f, offsets, V, track)
+    for i in np.flatnonzero(near_speeds(f, V, track)):
+        if dS.shape[0]:
+            S[i], dS[:, i] = lyapunov_tangents(ch, offsets, float(V[i]), track, standard)
+        else:  # no parameters: the plain Lyapunov form (one copy of the chain)
+            zero = [np.zeros((1, *a.shape)) for a in (ch.A, ch.B, ch.C, ch.D)]
+            plain = ch._replace(dA=zero[0], dB=zero[1], dC=zero[2], dD=zero[3])
+            S[i] = lyapunov_tangents(plain, offsets, float(V[i]), track, standard)[0]
+    bad = ~np.isfinite(S).all(axis=(1, 2)) | ~np.isfinite(dS).all(axis=(0, 2, 3))
+    if bad.any():
+        v = 3.6 * V[int(np.argmax(bad))]
+        raise InputError("vehicle", "parameters", f"give a non-finite covariance at {v:g} km/h")
+    return S, dS
+
+
+def design_evaluation(
+    vehicle: Vehicle,
+    model: str,
+    speeds_kmh: Sequence[float],
+    track,
+    *,
+    x=(),
+    gradient: Sequence[str] | None = None,
+    standard: str = "en12299",
+    indices: Sequence[str] = ("nmv",),
+    duration: float | None = None,
+    controller=None,
+    controller_gradient: Mapping | None = None,
+    suspension: bool = False,
+    profile: bool = False,
+) -> DesignEvaluation:
+    """Values and exact gradients for one vehicle and model at many speeds (one call).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    model : {'flexible', 'rigid'}
+    speeds_kmh : sequence of float
+        Checked speeds, km/h.
+    track : str, float or TrackSpectrum
+        A track with a rational spectral factor (eq. 23 form).
+    x : sequence of float
+        Points on the carbody, m from the front end.
+    gradient : sequence of str, optional
+        Vehicle parameters (:data:`railss.model.sensitivity.PARAMETERS`).
+    standard : str
+        Weighting of N_MV.
+    indices : sequence of str
+        Other indices at the points (with their own weightings).
+    duration : float, optional
+        Run length of ``vdv``.
+    controller : control.StateSpace or TransferFunction, optional
+        In the loop (:func:`railss.active.closedloop.closed_loop`).
+    controller_gradient : mapping, optional
+        ``{name: (dA_k, dB_k, dC_k, dD_k)}``: derivatives of the controller's
+        realization with respect to its own parameters (a parametrised family).
+    suspension, profile : bool
+        Also the suspension outputs, and the maximum of N_MV along the carbody.
+
+    Returns
+    -------
+    DesignEvaluation
+    """
+    names = check_parameters(gradient) if gradient else ()
+    if controller is None and controller_gradient:
+        raise InputError("controller_gradient", list(controller_gradient), "needs a controller")
+    nb = model_bending(model, vehicle)
+    V = np.asarray(speeds_kmh, float) / 3.6
+    offsets = axle_offsets(vehicle)
+    if controller is None:
+        build, knames = (lambda w: passive_channels(vehicle, model, names)[:2]), ()
+    else:
+        cl0 = closed_loop(vehicle, model, controller, standard=standard)
+        knames = tuple(check_controller_tangents(cl0, controller_gradient or {}))
+
+        def build(w):
+            cl = closed_loop(vehicle, model, controller, standard=w)
+            return loop_channels(cl, names, controller_gradient)
+
+    all_names = (*names, *knames)
+    phi = carbody_shape(vehicle, np.asarray(x, float), nb) if len(x) else np.zeros((0, 2 + nb))
+    weightings = dict.fromkeys([standard, *(INDICES[n].weighting for n in indices if n != "nmv")])
+    var, dvar, Sig = {}, {}, {}
+    susp_ch = None
+    for w in weightings:
+        acc, susp_ch = build(w)
+        S, dS = _solve(acc, offsets, V, track, w)
+        Sig[w] = (S, dS)
+        var[w] = np.einsum("pa,sab,pb->sp", phi, S, phi)
+        dvar[w] = np.einsum("pa,isab,pb->isp", phi, dS, phi)
+    sigma = np.sqrt(var[standard])
+    N, dN = _K_NMV * sigma, _K_NMV * dvar[standard] / (2 * sigma)
+    index, d_index = {}, {}
+    for n in indices:
+        if n == "nmv":
+            continue
+        w = INDICES[n].weighting
+        s = np.sqrt(var[w])
+        index[n] = np.asarray(INDICES[n].value(s, duration))
+        d_index[n] = index_exponent(n) * index[n] / s * dvar[w] / (2 * s)
+    kmh = [float(v) for v in speeds_kmh]
+    prof = _profile_rows(vehicle, nb, model, kmh, *Sig[standard], all_names) if profile else ()
+    susp = (
+        _suspension_rows(vehicle, model, kmh, susp_ch, offsets, V, track, all_names)
+        if suspension
+        else ()
+    )
+    return DesignEvaluation(all_names, np.array(kmh), N, dN, index, d_index, susp, prof)
+
+
+def _profile_rows(vehicle, nb, model, kmh, S, dS, names) -> tuple:
+    x = np.linspace(0.0, vehicle.L, 265)
+    _, x_max, f_max = variance_max(vehicle, nb, S, x)
+    phi = carbody_shape(vehicle, x_max, nb)  # (S, nc): each speed's own arg-max
+    N_max = _K_NMV * np.sqrt(f_max)
+    dN = _K_NMV * np.einsum("sa,isab,sb->is", phi, dS, phi) / (2 * np.sqrt(f_max))
+    return tuple(
+        ProfileMaxRow(
+            v,
+            model,
+            float(x_max[i]),
+            float(N_max[i]),
+            {n: float(dN[k, i]) for k, n in enumerate(names)},
+        )
+        for i, v in enumerate(kmh)
+    )
+
+
+def _suspension_rows(vehicle, model, kmh, ch, offsets, V, track, names) -> tuple:
+    S, dS = _solve(ch, offsets, V, track, None)
+    var = np.diagonal(S, axis1=1, axis2=2)
+    rms = np.sqrt(var)  # (S, 10)
+    drms = np.diagonal(dS, axis1=2, axis2=3) / (2 * rms)  # (q, S, 10)
+    load = static_axle_loads(vehicle)
+    dload = np.array([LOAD_TANGENTS.get(n, _no_load)(vehicle) for n in names]).reshape(-1, 4)
+    ratio = rms[:, 6:10] / load
+    dratio = drms[:, :, 6:10] / load - ratio[None] * (dload / load)[:, None, :]
+    rms = np.concatenate([rms, ratio], axis=1)
+    drms = np.concatenate([drms, dratio], axis=2)
+    return tuple(
+        SuspensionRow(
+            v,
+            model,
+            name,
+            float(rms[i, o]),
+            unit,
+            {n: float(drms[k, i, o]) for k, n in enumerate(names)},
+        )
+        for i, v in enumerate(kmh)
+        for o, (name, unit) in enumerate(SUSPENSION_OUTPUTS)
+    )
+
+
+def with_design(result, vehicle, models, speeds, points, spec, standard, *design):
+    """A comfort result with gradients on its rows and the suspension and profile rows added.
+
+    Parameters
+    ----------
+    result : ComfortResult
+        Of :func:`railss.ride.comfort_index.comfort` for these arguments.
+    vehicle, models, speeds, points, spec, standard
+        The checked arguments of that call.
+    *design
+        ``suspension, profile, gradient, controller, controller_gradient``.
+
+    Returns
+    -------
+    ComfortResult
+    """
+    suspension, profile, gradient, controller, controller_gradient = design
+    if spec.method != "covariance":
+        rule = "has no rational spectral factor: suspension outputs and gradients need one"
+        raise InputError("track", spec.name, rule)
+    xs = [float(p[1]) for p in points]
+    rows, susp, prof, i = list(result.rows), [], [], 0
+    for model in models:
+        ev = design_evaluation(
+            vehicle, model, speeds, spec, x=xs, gradient=gradient, standard=standard,
+            indices=result.indices, duration=result.duration, controller=controller,
+            controller_gradient=controller_gradient, suspension=suspension, profile=profile,
+        )  # fmt: skip
+        for s in range(len(speeds)):
+            for p in range(len(xs)):
+                grad = {n: float(ev.dN[k, s, p]) for k, n in enumerate(ev.names)}
+                other = {
+                    ix: {n: float(d[k, s, p]) for k, n in enumerate(ev.names)}
+                    for ix, d in ev.d_index.items()
+                }
+                rows[i] = replace(rows[i], gradient=grad, index_gradient=other if grad else {})
+                i += 1
+        susp += ev.suspension
+        prof += ev.profile
+    return replace(result, rows=tuple(rows), suspension=tuple(susp), profile=tuple(prof))
+
+
+def _no_load(vehicle: Vehicle) -> np.ndarray:
+    """A parameter that does not change the static axle loads."""
+    return np.zeros(4)
