@@ -47,7 +47,6 @@ from ..standards.weighting import wab_abcd, wab_poles_residues
 from ..track.excitation import shaping_factor, shaping_matrices
 from .spectral import _GAP
 from .tables import _DIST_LAGS, _LAG_WEIGHTS, _PAIR_J, _PAIR_K, _PAIR_WEIGHT
-from .spectral import _min_gap
 
 __all__ = ["Channel", "covariance_tangents", "lyapunov_tangents", "residue_form"]
 
@@ -111,9 +110,11 @@ def _vehicle_form(ch: Channel) -> _Form:
 def _at(f: _Form, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``G_j(s)`` and its tangents at points s: shapes (len(s), 4, m), (q, len(s), 4, m)."""
     inv = 1.0 / (s[:, None] - f.p[None, :])  # (S, np)
-    G = np.einsum("sp,jpm->sjm", inv, f.r) + f.D + s[:, None, None] * f.E
-    dG = np.einsum("sp,ijpm->isjm", inv, f.dr)
-    dG += np.einsum("sp,ip,jpm->isjm", inv * inv, f.dp, f.r)
+    q, (_, n, m) = f.dp.shape[0], f.r.shape
+    r = np.swapaxes(f.r, 0, 1).reshape(n, 4 * m)
+    dr = np.swapaxes(f.dr, 1, 2).reshape(q, n, 4 * m)
+    G = (inv @ r).reshape(len(s), 4, m) + f.D + s[:, None, None] * f.E
+    dG = (inv @ dr + (inv * inv)[None] * f.dp[:, None, :] @ r).reshape(q, len(s), 4, m)
     dG += f.dD[:, None] + s[None, :, None, None] * f.dE[:, None]
     return G, dG
 
@@ -153,7 +154,7 @@ def _tables(f: _Form, offsets: np.ndarray):
     WU = np.einsum("ljk,kpb->ljpb", _LAG_WEIGHTS, U)
     T = np.einsum("jpa,ljpb->lpab", r, WU)
     dT = np.einsum("ijpa,ljpb->ilpab", f.dr, WU)
-    dT += np.einsum("jpa,ljk,ikpb->ilpab", r, _LAG_WEIGHTS, dU)
+    dT += np.einsum("jpa,ljk,ikpb->ilpab", r, _LAG_WEIGHTS, dU, optimize=True)
     dist_lags = offsets @ _DIST_LAGS
     return T, dT, dist_lags[:10], dist_lags[10:]
 
@@ -161,11 +162,11 @@ def _tables(f: _Form, offsets: np.ndarray):
 def near_speeds(f: _Form, V: np.ndarray, track) -> np.ndarray:
     """Speeds where a shaping pole lies within the relative gap 1e-3 of a pole of G."""
     _, Oc, Or = shaping_factor(track)
-    out = np.zeros(len(V), dtype=bool)
-    for i, v in enumerate(V):
-        s0 = np.array([-v * Oc, -v * Or])
-        out[i] = _min_gap(s0, f.p) < _GAP or _min_gap(s0, s0) < _GAP
-    return out
+    if abs(Oc - Or) < _GAP * max(Oc, Or):
+        return np.ones(len(V), dtype=bool)
+    s0 = -np.concatenate([V * Oc, V * Or])
+    d = np.abs(s0[:, None] - f.p[None, :]) / np.abs(s0)[:, None]
+    return (d.min(axis=1) < _GAP).reshape(2, -1).any(axis=0)
 
 
 def covariance_tangents(

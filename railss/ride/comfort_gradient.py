@@ -182,8 +182,9 @@ def design_evaluation(
         acc, susp_ch = build(w)
         S, dS = _solve(acc, offsets, V, track, w)
         Sig[w] = (S, dS)
-        var[w] = np.einsum("pa,sab,pb->sp", phi, S, phi)
-        dvar[w] = np.einsum("pa,isab,pb->isp", phi, dS, phi)
+        form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1).T
+        var[w] = S.reshape(len(V), -1) @ form
+        dvar[w] = dS.reshape(*dS.shape[:2], -1) @ form
     sigma = np.sqrt(var[standard])
     N, dN = _K_NMV * sigma, _K_NMV * dvar[standard] / (2 * sigma)
     index, d_index = {}, {}
