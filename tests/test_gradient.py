@@ -33,7 +33,7 @@ def _nmv(vehicle, **kw):
 @pytest.mark.parametrize("controller", [None, skyhook(2e4)], ids=["passive", "skyhook"])
 def test_nmv_gradient_against_central_differences(controller):
     v = Vehicle()
-    names = NAMES[:4] + ["m_c"] if controller is not None else NAMES
+    names = [*NAMES[:4], "m_c"] if controller is not None else NAMES
     r = comfort(v, SPEEDS, at=["front", "centre", "rear"], gradient=names, controller=controller)
     r2 = comfort(v, SPEEDS, x=X, gradient=names, controller=controller)
     rows = (*r.rows, *r2.rows)
