@@ -33,7 +33,24 @@ __all__ = ["check_controller_tangents", "loop_channels"]
 
 
 def check_controller_tangents(cl: ClosedLoop, tangents: Mapping) -> dict[str, tuple]:
-    """The controller tangents ``{name: (dA_k, dB_k, dC_k, dD_k)}``, shapes checked."""
+    """The controller tangents ``{name: (dA_k, dB_k, dC_k, dD_k)}``, shapes checked.
+
+    Parameters
+    ----------
+    cl : ClosedLoop
+        Whose controller realization the tangents must match.
+    tangents : mapping
+        ``{name: (dA_k, dB_k, dC_k, dD_k)}``.
+
+    Returns
+    -------
+    dict of str to tuple of ndarray
+
+    Raises
+    ------
+    InputError
+        Named ``controller gradient``, for a tangent of the wrong shapes or not finite.
+    """
     Ak, Bk, Ck, Dk = cl.wiring[5]
     out = {}
     for name, parts in tangents.items():

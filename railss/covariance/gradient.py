@@ -55,6 +55,13 @@ class Channel(NamedTuple):
     """An LTI channel and its tangents (one per parameter, on a leading axis).
 
     ``x' = A x + B e``, ``y = C x + D e``, ``e = [η; η']`` (4 + 4 columns).
+
+    Parameters
+    ----------
+    A, B, C, D : ndarray
+        Shapes (n, n), (n, 8), (m, n), (m, 8).
+    dA, dB, dC, dD : ndarray
+        Their derivatives per parameter, shapes (q, ...) of the same.
     """
 
     A: np.ndarray  # (n, n)
@@ -136,7 +143,19 @@ def _weighted(f: _Form, standard: str) -> _Form:
 
 
 def residue_form(ch: Channel, standard: str | None) -> _Form:
-    """Poles and residues of the channel, weighted by ``standard`` or as it is (None)."""
+    """Poles and residues of the channel, weighted by ``standard`` or as it is (None).
+
+    Parameters
+    ----------
+    ch : Channel
+    standard : str or None
+        A weighting of :mod:`railss.standards.weighting`, or None.
+
+    Returns
+    -------
+    _Form
+        Poles, residues, feedthroughs and their tangents.
+    """
     f = _vehicle_form(ch)
     return f if standard is None else _weighted(f, standard)
 
@@ -160,7 +179,20 @@ def _tables(f: _Form, offsets: np.ndarray):
 
 
 def near_speeds(f: _Form, V: np.ndarray, track) -> np.ndarray:
-    """Speeds where a shaping pole lies within the relative gap 1e-3 of a pole of G."""
+    """Speeds where a shaping pole lies within the relative gap 1e-3 of a pole of G.
+
+    Parameters
+    ----------
+    f : _Form
+    V : ndarray
+        Speeds, m/s.
+    track : str, float or TrackSpectrum
+        A track with a rational factor.
+
+    Returns
+    -------
+    ndarray of bool
+    """
     _, Oc, Or = shaping_factor(track)
     if abs(Oc - Or) < _GAP * max(Oc, Or):
         return np.ones(len(V), dtype=bool)

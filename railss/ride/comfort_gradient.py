@@ -57,7 +57,7 @@ _K_NMV = 6 * 1.6448536269514722  # 6 Φ⁻¹(0.95), eq. (29)
 class DesignEvaluation:
     """Values and gradients of one (vehicle, model) at the speeds.
 
-    Attributes
+    Parameters
     ----------
     names : tuple of str
         The parameters, vehicle's then the controller's.
@@ -81,7 +81,17 @@ class DesignEvaluation:
 
 
 def index_exponent(name: str) -> float:
-    """The exponent k of an index ``value = c σ^k`` (each of :data:`INDICES` is a power law)."""
+    """The exponent k of an index ``value = c σ^k`` (each of :data:`INDICES` is a power law).
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`railss.standards.indices.INDICES`.
+
+    Returns
+    -------
+    float
+    """
     ix = INDICES[name]
     duration = 1.0 if ix.needs_duration else None
     v1, v2, v4 = (float(ix.value(np.array(s), duration)) for s in (0.1, 0.2, 0.4))
@@ -184,7 +194,7 @@ def design_evaluation(
         Sig[w] = (S, dS)
         form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1).T
         var[w] = S.reshape(len(V), -1) @ form
-        dvar[w] = dS.reshape(*dS.shape[:2], -1) @ form
+        dvar[w] = dS.reshape(dS.shape[0], len(V), S.shape[1] * S.shape[2]) @ form
     sigma = np.sqrt(var[standard])
     N, dN = _K_NMV * sigma, _K_NMV * dvar[standard] / (2 * sigma)
     index, d_index = {}, {}

@@ -34,7 +34,13 @@ class SuspensionRow:
     gradient: dict[str, float] = field(default_factory=dict, hash=False)
 
     def to_dict(self) -> dict[str, object]:
-        """``{speed_kmh, model, name, rms, unit}`` and ``gradient`` when there is one."""
+        """The row as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            ``{speed_kmh, model, name, rms, unit}`` and ``gradient`` when there is one.
+        """
         out: dict[str, object] = {
             "speed_kmh": self.speed_kmh,
             "model": self.model,
@@ -69,7 +75,13 @@ class ProfileMaxRow:
     gradient: dict[str, float] = field(default_factory=dict, hash=False)
 
     def to_dict(self) -> dict[str, object]:
-        """``{speed_kmh, model, x_max_m, N_max}`` and ``gradient`` when there is one."""
+        """The row as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            ``{speed_kmh, model, x_max_m, N_max}`` and ``gradient`` when there is one.
+        """
         out: dict[str, object] = {
             "speed_kmh": self.speed_kmh,
             "model": self.model,
@@ -80,7 +92,16 @@ class ProfileMaxRow:
 
 
 def suspension_table(rows) -> str:
-    """A text table: one line per (speed, model), one column per output."""
+    """A text table: one line per (speed, model), one column per output.
+
+    Parameters
+    ----------
+    rows : sequence of SuspensionRow
+
+    Returns
+    -------
+    str
+    """
     if not rows:
         return ""
     names = list(dict.fromkeys(r.name for r in rows))
@@ -98,7 +119,16 @@ def suspension_table(rows) -> str:
 
 
 def profile_lines(rows) -> str:
-    """One line per (speed, model): the maximum of N_MV along the carbody and where it is."""
+    """One line per (speed, model): the maximum of N_MV along the carbody and where it is.
+
+    Parameters
+    ----------
+    rows : sequence of ProfileMaxRow
+
+    Returns
+    -------
+    str
+    """
     return "\n".join(
         f"max N_MV along the carbody at {r.speed_kmh:g} km/h ({r.model}): "
         f"{r.N_max:.4f} at x = {r.x_max_m:.3f} m"
