@@ -41,6 +41,7 @@ from ..covariance.suspension import (
 )
 from ..errors import InputError
 from ..model.eom import model_bending
+from ..model.prepared import prepare
 from ..model.sensitivity import check_parameters
 from ..standards.indices import INDICES
 from ..track.excitation import axle_offsets
@@ -217,7 +218,7 @@ def design_evaluation(
 
 def _profile_rows(vehicle, nb, model, kmh, S, dS, names) -> tuple:
     x = np.linspace(0.0, vehicle.L, 265)
-    _, x_max, f_max = variance_max(vehicle, nb, S, x)
+    _, x_max, f_max = variance_max(prepare(vehicle, model), S, x)
     phi = carbody_shape(vehicle, x_max, nb)  # (S, nc): each speed's own arg-max
     N_max = _K_NMV * np.sqrt(f_max)
     dN = _K_NMV * np.einsum("sa,isab,sb->is", phi, dS, phi) / (2 * np.sqrt(f_max))
