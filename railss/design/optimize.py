@@ -1,0 +1,283 @@
+r"""Suspension optimisation over the operating envelope: :func:`optimize`.
+
+The design problem of a railway engineer: choose a few vehicle parameters,
+each within bounds, so that the worst comfort index over a range of speeds
+(and tracks, and a region of the carbody) is as low as it can be, while the
+suspension's r.m.s. strokes and dynamic wheel loads stay within limits at
+every speed:
+
+.. math::
+
+    \min_{p \in [p_{lo}, p_{hi}]} \; \max_{V, \text{track}, x \in R} N_{MV}(x; V, p)
+    \quad \text{s.t.} \quad \sigma_{d_{sec}}(V, p) \le d_{max}, \quad
+    \sigma_{Q}(V, p) / Q_{stat} \le r_{max}.
+
+Every value is the exact covariance of eq. (29) and every gradient is exact
+(:func:`railss.design.terms.comfort_terms`); the whole-carbody maximum enters
+through the location of the profile maximum (Danskin's theorem), and the
+min-max is solved in its epigraph form (:mod:`railss.design.epigraph`).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError, ParameterError
+from ..standards.indices import check_index
+from ..track.spectra import as_speeds
+from ..vehicle.argument import as_vehicle
+from ..vehicle.params import Vehicle, parameter_range
+from .epigraph import ACTIVE_TOL, Evaluation, solve_epigraph
+from .optimize_result import ConstraintValue, OptimizeResult
+from .terms import DIFFERENTIABLE, TermSpec, comfort_terms
+
+__all__ = ["CONSTRAINTS", "OBJECTIVES", "REGIONS", "optimize"]
+
+REGIONS = ("carbody", "between-pivots", "points")
+"""Where the comfort index is judged: the whole carbody (ends included), the
+length between the pivots, or named points (``at``)."""
+
+OBJECTIVES = ("max",)
+"""The objective over the envelope: the worst value."""
+
+CONSTRAINTS = {
+    "stroke_rms_m": (("d_sec1", "d_sec2"), "m", "r.m.s. secondary deflection at each pivot"),
+    "q_ratio": (
+        ("Q_ratio1", "Q_ratio2", "Q_ratio3", "Q_ratio4"),
+        "",
+        "r.m.s. dynamic axle load over the static axle load",
+    ),
+}
+"""Constraint name -> (the suspension outputs it limits, unit, meaning); each
+limit holds at every speed and on every track."""
+
+
+@dataclass(frozen=True)
+class _Problem:
+    vehicle: Vehicle
+    names: tuple[str, ...]
+    lo: np.ndarray
+    hi: np.ndarray
+    spec: TermSpec
+    tracks: tuple
+    limits: tuple[tuple[str, float], ...]
+
+    def vehicle_at(self, u: np.ndarray) -> Vehicle:
+        p = self.lo + np.asarray(u) * (self.hi - self.lo)
+        return self.vehicle.replace(**dict(zip(self.names, p.tolist(), strict=True)))
+
+    def evaluate(self, u: np.ndarray) -> tuple[Evaluation, list]:
+        """The objective terms and the scaled constraints at ``u``, with their gradients."""
+        vehicle = self.vehicle_at(u)
+        width = self.hi - self.lo
+        f, df, g, dg, terms = [], [], [], [], []
+        for track in self.tracks:
+            t = comfort_terms(vehicle, self.spec, track=track, gradient=self.names)
+            f.append(t.objective)
+            df.append(t.objective_gradient * width)
+            for name, limit in self.limits:
+                outputs = CONSTRAINTS[name][0]
+                idx = [t.suspension_names.index(o) for o in outputs]
+                g.append(t.suspension[:, idx].ravel() / limit)
+                dg.append(t.suspension_gradient[:, idx].reshape(-1, len(self.names)) * width / limit)
+            terms.append(t)
+        n = len(self.names)
+        ev = Evaluation(
+            f=np.concatenate(f),
+            df=np.concatenate(df).reshape(-1, n),
+            g=np.concatenate(g) if g else np.zeros(0),
+            dg=np.concatenate(dg).reshape(-1, n) if dg else np.zeros((0, n)),
+        )
+        return ev, terms
+
+
+def _check_params(vehicle: Vehicle, params) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    if not isinstance(params, Mapping) or not params:
+        raise InputError("params", params, "must be a non-empty mapping {name: (lo, hi)}")
+    names, lo, hi = [], [], []
+    for name, bounds in params.items():
+        if name not in DIFFERENTIABLE:
+            raise ParameterError(
+                name, name, f"is not a continuous parameter railss can optimise; known: "
+                f"{', '.join(DIFFERENTIABLE)}"
+            )
+        try:
+            a, b = (float(x) for x in bounds)
+        except (TypeError, ValueError):
+            raise InputError(name, bounds, "bounds must be two numbers (lo, hi)") from None
+        if not (math.isfinite(a) and math.isfinite(b) and a < b):
+            raise InputError(name, bounds, "bounds must be finite with lo < hi")
+        low, high = parameter_range(name)
+        if a < low or b > high:
+            raise InputError(name, bounds, f"bounds must lie within [{low:g}, {high:g}]")
+        start = getattr(vehicle, name)
+        if not a <= start <= b:
+            raise InputError(name, bounds, f"bounds must contain the start value {start:g}")
+        names.append(name)
+        lo.append(a)
+        hi.append(b)
+    return tuple(names), np.array(lo), np.array(hi)
+
+
+def _check_constraints(constraints) -> tuple[tuple[str, float], ...]:
+    if constraints is None:
+        return ()
+    if not isinstance(constraints, Mapping):
+        raise InputError("constraints", constraints, "must be a mapping {name: limit}")
+    out = []
+    for name, limit in constraints.items():
+        if name not in CONSTRAINTS:
+            raise InputError("constraints", name, f"is not a constraint; known: {', '.join(CONSTRAINTS)}")
+        try:
+            value = float(limit)
+        except (TypeError, ValueError):
+            raise InputError(name, limit, "the limit must be a number") from None
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(name, limit, "the limit must be positive and finite")
+        out.append((name, value))
+    return tuple(out)
+
+
+def _constraint_values(problem: _Problem, terms: list, ev: Evaluation) -> list[ConstraintValue]:
+    out = []
+    for name, limit in problem.limits:
+        outputs, unit, _ = CONSTRAINTS[name]
+        worst = max(float(t.suspension[:, [t.suspension_names.index(o) for o in outputs]].max())
+                    for t in terms)
+        out.append(ConstraintValue(name, worst, limit, unit, abs(worst / limit - 1) <= ACTIVE_TOL))
+    return out
+
+
+def optimize(
+    vehicle: Vehicle | None = None,
+    *,
+    params: Mapping[str, tuple[float, float]],
+    speeds_kmh,
+    region: str = "carbody",
+    at: Sequence | None = None,
+    index: str = "nmv",
+    track="poor",
+    model: str = "flexible",
+    controller=None,
+    constraints: Mapping[str, float] | None = None,
+    objective: str = "max",
+    max_iter: int = 100,
+    progress: bool | None = None,
+) -> OptimizeResult:
+    """Tune vehicle parameters within bounds for the lowest worst comfort index.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        The start design; Table 1 by default.
+    params : mapping
+        ``{name: (lo, hi)}``: the continuous parameters to tune, each with its
+        bounds (required); the start value must lie within them.
+    speeds_kmh : float or sequence of float
+        The speeds of the envelope, km/h.
+    region : {'carbody', 'between-pivots', 'points'}
+        Where the index is judged: the maximum along the whole carbody (ends
+        included), between the pivots, or at the named points ``at``.
+    at : sequence, optional
+        Points for ``region='points'`` (names or positions x from the front
+        end, m); the three named points by default.
+    index : str
+        Comfort index (:data:`railss.standards.indices.INDICES`).
+    track : track or sequence of tracks
+        One or several tracks; the worst over all counts.
+    model : {'flexible', 'rigid'}
+        Carbody model.
+    controller : optional
+        A controller in the loop, as for :func:`railss.comfort` (kept fixed).
+    constraints : mapping, optional
+        Limits over all speeds and tracks: ``stroke_rms_m`` (r.m.s. secondary
+        deflection at each pivot, m) and ``q_ratio`` (r.m.s. dynamic axle load
+        over the static axle load).
+    objective : {'max'}
+        The worst value over the envelope.
+    max_iter : int
+        Iteration limit of the solver.
+    progress : bool, optional
+        Show a progress bar; by default when standard error is a terminal.
+
+    Returns
+    -------
+    OptimizeResult
+        The optimum and how it was reached; ``status`` is ``"converged"``,
+        ``"not converged"`` or ``"infeasible"``, and the result says plainly
+        when the start was infeasible or a bound is hit.
+    """
+    vehicle = as_vehicle(vehicle)
+    names, lo, hi = _check_params(vehicle, params)
+    speeds = as_speeds(speeds_kmh)
+    if not speeds:
+        raise InputError("speeds_kmh", speeds_kmh, "must give at least one speed")
+    if region not in REGIONS:
+        raise InputError("region", region, f"must be one of {', '.join(REGIONS)}")
+    if at is not None and region != "points":
+        raise InputError("at", at, "goes with region='points'")
+    if objective not in OBJECTIVES:
+        raise InputError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")
+    tracks = tuple(track) if isinstance(track, list | tuple) else (track,)
+    if not tracks:
+        raise InputError("track", track, "must give at least one track")
+    limits = _check_constraints(constraints)
+    spec = TermSpec(
+        speeds_kmh=tuple(speeds),
+        region=region,
+        at=None if at is None else tuple(at),
+        index=check_index(index),
+        model=model,
+        controller=controller,
+        suspension=bool(limits),
+    )
+    problem = _Problem(vehicle, names, lo, hi, spec, tracks, limits)
+    u0 = (np.array([getattr(vehicle, n) for n in names]) - lo) / (hi - lo)
+    kept: dict[bytes, list] = {}
+
+    def evaluate(u):
+        ev, terms = problem.evaluate(u)
+        kept[np.asarray(u).tobytes()] = terms
+        return ev
+
+    from tqdm.auto import tqdm
+
+    show = sys.stderr.isatty() if progress is None else bool(progress)
+    with tqdm(desc="optimize", unit="eval", disable=not show, leave=False) as bar:
+        sol = solve_epigraph(evaluate, u0, max_iter=max_iter, callback=lambda u, ev: bar.update())
+    start_terms = kept[sol.history[0][0].tobytes()]
+    final_terms = kept[sol.u.tobytes()]
+    best = problem.vehicle_at(sol.u)
+    values = dict(zip(names, (lo + sol.u * (hi - lo)).tolist(), strict=True))
+    feasible = sol.final.feasible
+    status = "infeasible" if not feasible else ("converged" if sol.success else "not converged")
+    return OptimizeResult(
+        vehicle=best,
+        start_vehicle=vehicle,
+        parameters=values,
+        start_parameters={n: float(getattr(vehicle, n)) for n in names},
+        bounds={n: (float(a), float(b)) for n, a, b in zip(names, lo, hi, strict=True)},
+        objective=sol.final.objective,
+        start_objective=sol.start.objective,
+        constraints=tuple(_constraint_values(problem, final_terms, sol.final)),
+        start_constraints=tuple(_constraint_values(problem, start_terms, sol.start)),
+        status=status,
+        message=sol.message,
+        evaluations=len(sol.history),
+        iterations=sol.iterations,
+        history=tuple(
+            (dict(zip(names, (lo + u * (hi - lo)).tolist(), strict=True)), ev.objective,
+             float(np.max(ev.g)) if len(ev.g) else 0.0)
+            for u, ev in sol.history
+        ),
+        speeds_kmh=tuple(speeds),
+        region=region,
+        index=spec.index,
+        start_terms=tuple(start_terms),
+        final_terms=tuple(final_terms),
+    )
