@@ -47,6 +47,8 @@ _EXPORTS = {
     "SimulationResult": "timedomain.run",
     "simulate": "timedomain.run",
     "write_report": "report.build",
+    "optimize": "design.optimize",
+    "OptimizeResult": "design.optimize_result",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -39,7 +39,8 @@ def test_an_active_constraint_holds_the_optimum_at_its_limit():
         return np.array([u[1] / 0.3]), np.array([[0.0, 1 / 0.3]])
 
     sol = solve_epigraph(_quadratics([[0.5, 1.0]], cons), np.array([0.2, 0.1]))
-    assert sol.success and sol.final.feasible
+    assert sol.success
+    assert sol.final.feasible
     np.testing.assert_allclose(sol.u, [0.5, 0.3], atol=1e-6)
     assert sol.final.g[0] == pytest.approx(1.0, abs=1e-7)
 

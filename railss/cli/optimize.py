@@ -60,10 +60,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="POINTS",
         help="comma-separated points for --region points: front, centre, rear or x in m",
     )
-    parser.add_argument("--max-stroke", metavar="M", help="limit on the r.m.s. secondary "
-                        "deflection at each pivot, at every speed, m")
-    parser.add_argument("--max-wheel-load-ratio", metavar="R", help="limit on the r.m.s. dynamic "
-                        "axle load over the static axle load, at every speed")
+    parser.add_argument(
+        "--max-stroke",
+        metavar="M",
+        help="limit on the r.m.s. secondary deflection at each pivot, at every speed, m",
+    )
+    parser.add_argument(
+        "--max-wheel-load-ratio",
+        metavar="R",
+        help="limit on the r.m.s. dynamic axle load over the static axle load, at every speed",
+    )
     parser.add_argument(
         "--track",
         metavar="NAME",
@@ -198,4 +204,3 @@ def _point(raw: str):
         return float(raw)
     except ValueError:
         return raw
-

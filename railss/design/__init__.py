@@ -1,11 +1,11 @@
-"""Controller design: the Padé view and the design plant for synthesis, and LQG designs on it.
+"""Design: the Padé design plant, LQG controllers and the optimiser of vehicle parameters.
 
 ``railss.design.lqg_design`` and the other design entry points are resolved on first use.
 """
 
 import importlib
 
-_EXPORTS = {"lqg_design": "lqg", "design_plant": "pade"}
+_EXPORTS = {"lqg_design": "lqg", "design_plant": "pade", "optimize": "optimize"}
 
 __all__ = sorted(_EXPORTS)
 

@@ -148,9 +148,7 @@ def solve_epigraph(
         {
             "type": "ineq",
             "fun": lambda z: split(z)[1] - at(split(z)[0]).f / scale,
-            "jac": lambda z: np.hstack(
-                [-at(split(z)[0]).df / scale, np.ones((len(start.f), 1))]
-            ),
+            "jac": lambda z: np.hstack([-at(split(z)[0]).df / scale, np.ones((len(start.f), 1))]),
         }
     ]
     if len(start.g):

@@ -27,7 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError, ParameterError
+from ..errors import InputError
+from ..model.sensitivity import GEOMETRY
+from ..ride.comfort_profile import comfort_profile
 from ..standards.indices import check_index
 from ..track.spectra import as_speeds
 from ..vehicle.argument import as_vehicle
@@ -84,7 +86,9 @@ class _Problem:
                 outputs = CONSTRAINTS[name][0]
                 idx = [t.suspension_names.index(o) for o in outputs]
                 g.append(t.suspension[:, idx].ravel() / limit)
-                dg.append(t.suspension_gradient[:, idx].reshape(-1, len(self.names)) * width / limit)
+                dg.append(
+                    t.suspension_gradient[:, idx].reshape(-1, len(self.names)) * width / limit
+                )
             terms.append(t)
         n = len(self.names)
         ev = Evaluation(
@@ -102,10 +106,12 @@ def _check_params(vehicle: Vehicle, params) -> tuple[tuple[str, ...], np.ndarray
     names, lo, hi = [], [], []
     for name, bounds in params.items():
         if name not in DIFFERENTIABLE:
-            raise ParameterError(
-                name, name, f"is not a continuous parameter railss can optimise; known: "
-                f"{', '.join(DIFFERENTIABLE)}"
+            why = (
+                "moves the axles or changes the unit matrices (geometry): it has no exact gradient"
+                if name in GEOMETRY
+                else f"is not a continuous parameter; known: {', '.join(DIFFERENTIABLE)}"
             )
+            raise InputError("params", name, why)
         try:
             a, b = (float(x) for x in bounds)
         except (TypeError, ValueError):
@@ -132,7 +138,9 @@ def _check_constraints(constraints) -> tuple[tuple[str, float], ...]:
     out = []
     for name, limit in constraints.items():
         if name not in CONSTRAINTS:
-            raise InputError("constraints", name, f"is not a constraint; known: {', '.join(CONSTRAINTS)}")
+            raise InputError(
+                "constraints", name, f"is not a constraint; known: {', '.join(CONSTRAINTS)}"
+            )
         try:
             value = float(limit)
         except (TypeError, ValueError):
@@ -147,8 +155,10 @@ def _constraint_values(problem: _Problem, terms: list, ev: Evaluation) -> list[C
     out = []
     for name, limit in problem.limits:
         outputs, unit, _ = CONSTRAINTS[name]
-        worst = max(float(t.suspension[:, [t.suspension_names.index(o) for o in outputs]].max())
-                    for t in terms)
+        worst = max(
+            float(t.suspension[:, [t.suspension_names.index(o) for o in outputs]].max())
+            for t in terms
+        )
         out.append(ConstraintValue(name, worst, limit, unit, abs(worst / limit - 1) <= ACTIVE_TOL))
     return out
 
@@ -271,8 +281,11 @@ def optimize(
         evaluations=len(sol.history),
         iterations=sol.iterations,
         history=tuple(
-            (dict(zip(names, (lo + u * (hi - lo)).tolist(), strict=True)), ev.objective,
-             float(np.max(ev.g)) if len(ev.g) else 0.0)
+            (
+                dict(zip(names, (lo + u * (hi - lo)).tolist(), strict=True)),
+                ev.objective,
+                float(np.max(ev.g)) if len(ev.g) else 0.0,
+            )
             for u, ev in sol.history
         ),
         speeds_kmh=tuple(speeds),
@@ -280,4 +293,15 @@ def optimize(
         index=spec.index,
         start_terms=tuple(start_terms),
         final_terms=tuple(final_terms),
+        start_profile=_profile(vehicle, final_terms, spec, tracks),
+        final_profile=_profile(best, final_terms, spec, tracks),
     )
+
+
+def _profile(vehicle: Vehicle, terms: list, spec: TermSpec, tracks: tuple):
+    """``(x, N(x))`` along the carbody at the optimum's worst speed and track."""
+    k = int(np.argmax([float(np.max(t.objective)) for t in terms]))
+    prof = comfort_profile(
+        vehicle, terms[k].worst[0], model=spec.model, track=tracks[k], controller=spec.controller
+    )
+    return np.asarray(prof.x_m), np.asarray(prof.N_MV)

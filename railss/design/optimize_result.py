@@ -82,6 +82,9 @@ class OptimizeResult:
     start_terms, final_terms : tuple
         The evaluations at the start and at the optimum, one per track
         (:class:`railss.design.terms.Terms`), for the plots.
+    start_profile, final_profile : (ndarray, ndarray)
+        ``(x, N(x))`` along the carbody for the start and the optimum, at
+        the speed and on the track where the optimum is worst.
     """
 
     vehicle: Vehicle
@@ -103,6 +106,8 @@ class OptimizeResult:
     index: str
     start_terms: tuple
     final_terms: tuple
+    start_profile: tuple
+    final_profile: tuple
 
     @property
     def converged(self) -> bool:
@@ -141,8 +146,11 @@ class OptimizeResult:
         """Plain statements of what makes this optimum less than it seems (empty when none)."""
         out = []
         if not self.start_feasible:
-            bad = ", ".join(f"{c.name} = {c.value:.4g} > {c.limit:.4g}" for c in self.start_constraints
-                            if not c.met)
+            bad = ", ".join(
+                f"{c.name} = {c.value:.4g} > {c.limit:.4g}"
+                for c in self.start_constraints
+                if not c.met
+            )
             out.append(f"the start design is infeasible ({bad})")
         if self.status == "not converged":
             out.append(f"the solver did not converge: {self.message}")

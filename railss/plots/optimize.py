@@ -36,8 +36,14 @@ def plot_optimize(result, fig=None):
     ):
         for k, t in enumerate(terms):
             track = f" ({t.track_label})" if len(terms) > 1 else ""
-            ax_v.plot(t.speeds_kmh, t.per_speed, marker="o", ms=3,
-                      label=f"{name}{track}" if k == 0 or track else None, **style)
+            ax_v.plot(
+                t.speeds_kmh,
+                t.per_speed,
+                marker="o",
+                ms=3,
+                label=f"{name}{track}" if k == 0 or track else None,
+                **style,
+            )
     ax_v.set_xlabel("speed [km/h]")
     ax_v.set_ylabel(f"worst {label} over the {result.region}")
     ax_v.legend(fontsize=8)

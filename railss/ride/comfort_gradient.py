@@ -193,7 +193,7 @@ def design_evaluation(
         acc, susp_ch = build(w)
         S, dS = _solve(acc, offsets, V, track, w)
         Sig[w] = (S, dS)
-        form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1).T
+        form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), phi.shape[1] ** 2).T
         var[w] = S.reshape(len(V), -1) @ form
         dvar[w] = dS.reshape(dS.shape[0], len(V), S.shape[1] * S.shape[2]) @ form
     sigma = np.sqrt(var[standard])
