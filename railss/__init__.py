@@ -49,6 +49,9 @@ _EXPORTS = {
     "write_report": "report.build",
     "optimize": "design.optimize",
     "OptimizeResult": "design.optimize_result",
+    "tune": "design.tune",
+    "ControllerStructure": "active.structures",
+    "BandPassSkyhook": "active.structures",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -38,7 +38,7 @@ STAGES = [
     ("covariance.tables", "covariance.lyapunov", "covariance.spectral"),
     ("covariance.batched", "covariance.stacked", "covariance.integral"),
     ("covariance.profile", "covariance.band", "covariance.gradient", "covariance.suspension"),
-    ("active.plant", "active.controllers"),
+    ("active.plant", "active.controllers", "active.structures"),
     (
         "active.closedloop",
         "active.loopint",
@@ -65,7 +65,7 @@ STAGES = [
         "studies.figures",
     ),
     ("design.pade", "design.lqg", "design.epigraph", "design.terms"),
-    ("design.optimize_result", "design.optimize"),
+    ("design.optimize_result", "design.tune", "design.optimize"),
     ("timedomain.cascade", "timedomain.scatter", "timedomain.records"),
     ("timedomain.actuator_records", "timedomain.result", "timedomain.run"),
     ("report.build", "report.html"),

@@ -12,6 +12,10 @@ rule with ``dL = L (S dD_k D_F + S D_k dD_F) L``:
   ``(dA_k/dθ, dB_k/dθ, dC_k/dθ, dD_k/dθ)`` of the realization the loop
   uses (:func:`railss.active.closedloop.controller_matrices`), which is how a
   parametrised family of controllers is tuned.
+
+The actuator forces are a channel too: ``u = U_x x + U_k x_k + U_e e`` with
+``U_x = L S D_k C_m``, ``U_k = L S C_k``, ``U_e = L S D_k D_e`` (the rows of the
+actuators the controller drives), whose tangents are the ``dU`` of the loop.
 """
 
 from __future__ import annotations
@@ -72,9 +76,13 @@ def check_controller_tangents(cl: ClosedLoop, tangents: Mapping) -> dict[str, tu
 
 
 def loop_channels(
-    cl: ClosedLoop, names: Sequence[str], controller_tangents: Mapping | None = None
-) -> tuple[Channel, Channel]:
-    """Closed-loop carbody accelerations and suspension outputs, with tangents.
+    cl: ClosedLoop,
+    names: Sequence[str],
+    controller_tangents: Mapping | None = None,
+    *,
+    forces: bool = False,
+) -> tuple[Channel, ...]:
+    """Closed-loop carbody accelerations and suspension outputs (and forces), with tangents.
 
     Parameters
     ----------
@@ -84,11 +92,16 @@ def loop_channels(
     controller_tangents : mapping, optional
         ``{name: (dA_k, dB_k, dC_k, dD_k)}``, the derivatives of the
         controller's realization with respect to its own parameters.
+    forces : bool
+        Also the actuator forces, in the controller's output order
+        (``cl.actuators``), N.
 
     Returns
     -------
     acc, susp : Channel
         Tangents of ``names`` first, then of the controller's parameters.
+    force : Channel
+        Only for ``forces=True``: the actuator forces.
     """
     vehicle, model = cl.vehicle, cl.model
     nb, act_x, at, xs, k_in, (Ak, Bk, Ck, Dk), S = cl.wiring
@@ -155,4 +168,10 @@ def loop_channels(
     Cs, Ds = suspension_rows(vehicle, nb, 2 * n + nk)
     dCs, dDs = _force_tangents(Cs, Ds, vehicle, [*names, *ktan], n)
     susp = Channel(cl.A, cl.B, Cs, Ds, dA, dB, dCs, dDs)
-    return acc, susp
+    if not forces:
+        return acc, susp
+    used = [int(np.flatnonzero(S[:, i])[0]) for i in range(S.shape[1])]  # K's outputs
+    Cf = np.concatenate([Ux, Uk], axis=1)[used]
+    dCf = np.concatenate([dUx, dUk], axis=2)[:, used]
+    force = Channel(cl.A, cl.B, Cf, Ue[used], dA, dB, dCf, dUe[:, used])
+    return acc, susp, force

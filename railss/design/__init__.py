@@ -5,7 +5,7 @@
 
 import importlib
 
-_EXPORTS = {"lqg_design": "lqg", "design_plant": "pade", "optimize": "optimize"}
+_EXPORTS = {"lqg_design": "lqg", "design_plant": "pade", "optimize": "optimize", "tune": "tune"}
 
 __all__ = sorted(_EXPORTS)
 

@@ -37,6 +37,7 @@ from ..vehicle.params import Vehicle, parameter_range
 from .epigraph import ACTIVE_TOL, Evaluation, solve_epigraph
 from .optimize_result import ConstraintValue, OptimizeResult
 from .terms import DIFFERENTIABLE, TermSpec, comfort_terms
+from .tune import FORCE_CONSTRAINT, ControllerStructure, tune
 
 __all__ = ["CONSTRAINTS", "OBJECTIVES", "REGIONS", "optimize"]
 
@@ -166,7 +167,7 @@ def _constraint_values(problem: _Problem, terms: list, ev: Evaluation) -> list[C
 def optimize(
     vehicle: Vehicle | None = None,
     *,
-    params: Mapping[str, tuple[float, float]],
+    params: Mapping[str, tuple[float, float]] | None = None,
     speeds_kmh,
     region: str = "carbody",
     at: Sequence | None = None,
@@ -203,7 +204,10 @@ def optimize(
     model : {'flexible', 'rigid'}
         Carbody model.
     controller : optional
-        A controller in the loop, as for :func:`railss.comfort` (kept fixed).
+        A controller in the loop, as for :func:`railss.comfort` (kept fixed);
+        or a :class:`railss.active.structures.ControllerStructure`, whose
+        parameters are then tuned instead (:func:`railss.design.tune.tune`,
+        no ``params``; the force budget is ``constraints={"force_rms_N": F}``).
     constraints : mapping, optional
         Limits over all speeds and tracks: ``stroke_rms_m`` (r.m.s. secondary
         deflection at each pivot, m) and ``q_ratio`` (r.m.s. dynamic axle load
@@ -222,6 +226,9 @@ def optimize(
         ``"not converged"`` or ``"infeasible"``, and the result says plainly
         when the start was infeasible or a bound is hit.
     """
+    if isinstance(controller, ControllerStructure):
+        return _tune(controller, vehicle, params, speeds_kmh, region, at, index, track, model,
+                     constraints, max_iter, progress)  # fmt: skip
     vehicle = as_vehicle(vehicle)
     names, lo, hi = _check_params(vehicle, params)
     speeds = as_speeds(speeds_kmh)
@@ -296,6 +303,24 @@ def optimize(
         start_profile=_profile(vehicle, final_terms, spec, tracks),
         final_profile=_profile(best, final_terms, spec, tracks),
     )
+
+
+def _tune(structure, vehicle, params, speeds, region, at, index, track, model, constraints,
+          max_iter, progress) -> OptimizeResult:  # fmt: skip
+    """:func:`optimize` of a controller structure: :func:`railss.design.tune.tune`."""
+    if params is not None:
+        raise InputError(
+            "params", params, "goes with vehicle parameters, not a controller structure"
+        )
+    if check_index(index) != "nmv":
+        raise InputError("index", index, "a controller structure is tuned on nmv")
+    if not isinstance(constraints, Mapping) or set(constraints) != {FORCE_CONSTRAINT}:
+        rule = f"a controller structure needs exactly the force budget {{{FORCE_CONSTRAINT!r}: N}}"
+        raise InputError("constraints", constraints, rule)
+    return tune(
+        structure, vehicle, speeds_kmh=speeds, force_rms_target=constraints[FORCE_CONSTRAINT],
+        region=region, at=at, track=track, model=model, max_iter=max_iter, progress=progress,
+    )  # fmt: skip
 
 
 def _profile(vehicle: Vehicle, terms: list, spec: TermSpec, tracks: tuple):

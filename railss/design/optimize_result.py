@@ -85,6 +85,9 @@ class OptimizeResult:
     start_profile, final_profile : (ndarray, ndarray)
         ``(x, N(x))`` along the carbody for the start and the optimum, at
         the speed and on the track where the optimum is worst.
+    controller, start_controller : control.StateSpace, optional
+        For a tuned controller structure (:func:`railss.design.tune.tune`):
+        the controller at the optimum and at the start; None otherwise.
     """
 
     vehicle: Vehicle
@@ -108,6 +111,8 @@ class OptimizeResult:
     final_terms: tuple
     start_profile: tuple
     final_profile: tuple
+    controller: object = None
+    start_controller: object = None
 
     @property
     def converged(self) -> bool:
@@ -207,6 +212,7 @@ class OptimizeResult:
             "region": self.region,
             "index": self.index,
             "worst": {"speed_kmh": self.worst[0], "where": self.worst[1]},
+            **({"controller": _controller_dict(self.controller)} if self.controller else {}),
         }
 
     def to_pandas(self):
@@ -243,6 +249,20 @@ class OptimizeResult:
         from ..plots.optimize import plot_optimize
 
         return plot_optimize(self, fig=fig)
+
+
+def _controller_dict(K) -> dict[str, object]:
+    """A controller in the file form of :func:`railss.active.controllers.controller_from_file`."""
+    n = K.nstates
+    mats = {
+        "A": np.asarray(K.A, float).reshape(n, n),
+        "B": np.asarray(K.B, float).reshape(n, K.ninputs),
+        "C": np.asarray(K.C, float).reshape(K.noutputs, n),
+        "D": np.asarray(K.D, float).reshape(K.noutputs, K.ninputs),
+    }
+    out: dict[str, object] = {k: v.tolist() for k, v in mats.items()}
+    out.update(inputs=list(K.input_labels), outputs=list(K.output_labels))
+    return out
 
 
 def _worst(terms) -> tuple[float, float | str]:

@@ -15,7 +15,7 @@ All of it comes from one call of
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -79,6 +79,11 @@ class Terms:
     suspension : ndarray, shape (S, k)
         r.m.s. of each suspension output (empty without constraints).
     suspension_gradient : ndarray, shape (S, k, n)
+    force_names : tuple of str
+        The actuators (``forces=True``), else empty.
+    forces : ndarray, shape (S, F)
+        r.m.s. force of each actuator, N.
+    force_gradient : ndarray, shape (S, F, n)
     """
 
     speeds_kmh: np.ndarray
@@ -90,6 +95,9 @@ class Terms:
     suspension_names: tuple
     suspension: np.ndarray
     suspension_gradient: np.ndarray
+    force_names: tuple = ()
+    forces: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    force_gradient: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
 
     @property
     def per_speed(self) -> np.ndarray:
@@ -117,7 +125,15 @@ def _points(vehicle: Vehicle, spec: TermSpec) -> tuple[list, list[float]]:
     return [label for label, _ in pairs], [float(x) for _, x in pairs]
 
 
-def comfort_terms(vehicle: Vehicle, spec: TermSpec, *, track, gradient) -> Terms:
+def comfort_terms(
+    vehicle: Vehicle,
+    spec: TermSpec,
+    *,
+    track,
+    gradient,
+    controller_gradient=None,
+    forces: bool = False,
+) -> Terms:
     """The terms of :class:`TermSpec` for one vehicle and track, with their gradients.
 
     Parameters
@@ -130,6 +146,11 @@ def comfort_terms(vehicle: Vehicle, spec: TermSpec, *, track, gradient) -> Terms
         The track.
     gradient : sequence of str
         The parameters (of :data:`DIFFERENTIABLE`).
+    controller_gradient : mapping, optional
+        Tangents of the controller's realization, ``{name: (dA_k, dB_k,
+        dC_k, dD_k)}``; their gradients follow the vehicle's.
+    forces : bool
+        Also the r.m.s. actuator forces and their gradients.
 
     Returns
     -------
@@ -141,7 +162,7 @@ def comfort_terms(vehicle: Vehicle, spec: TermSpec, *, track, gradient) -> Terms
     ev = design_evaluation(
         vehicle, spec.model, spec.speeds_kmh, track_spectrum(track), x=xs, gradient=gradient,
         indices=("nmv", *indices), controller=spec.controller, suspension=spec.suspension,
-        profile=region == "carbody",
+        profile=region == "carbody", controller_gradient=controller_gradient, forces=forces,
     )  # fmt: skip
     speeds = np.asarray(spec.speeds_kmh, float)
     n = len(ev.names)
@@ -175,4 +196,6 @@ def comfort_terms(vehicle: Vehicle, spec: TermSpec, *, track, gradient) -> Terms
     else:
         rms, drms = np.zeros((len(speeds), 0)), np.zeros((len(speeds), 0, n))
         names = ()
-    return Terms(speeds, track_spectrum(track).name, f, df, where, term_speed, names, rms, drms)
+    force = (ev.force_names, ev.force_rms, np.moveaxis(ev.d_force_rms, 0, -1)) if forces else ()
+    label = track_spectrum(track).name
+    return Terms(speeds, label, f, df, where, term_speed, names, rms, drms, *force)

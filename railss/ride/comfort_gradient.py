@@ -10,7 +10,9 @@ respect to named parameters of
   ``c σ^k`` has ``k · value / σ · dσ/dθ``);
 * the maximum of N_MV along the carbody: Danskin's theorem, the derivative
   at the arg-max ``x_max`` held fixed;
-* the r.m.s. of the suspension outputs (:mod:`railss.covariance.suspension`).
+* the r.m.s. of the suspension outputs (:mod:`railss.covariance.suspension`);
+* with a controller, the r.m.s. of each actuator force
+  (:func:`railss.active.loopgrad.loop_channels`), which a force budget limits.
 
 This is what :func:`railss.ride.comfort_index.comfort` calls for
 ``suspension=True``, ``profile=True`` or ``gradient=[...]``, and what an
@@ -20,7 +22,7 @@ optimiser calls directly.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -69,6 +71,10 @@ class DesignEvaluation:
         The other indices at the points, and their gradients.
     suspension : tuple of SuspensionRow
     profile : tuple of ProfileMaxRow
+    force_names : tuple of str
+        The actuators the controller drives (``forces=True``), else empty.
+    force_rms, d_force_rms : ndarray, shapes (S, F) and (q, S, F)
+        r.m.s. force of each actuator, N, and its gradient.
     """
 
     names: tuple[str, ...]
@@ -79,6 +85,9 @@ class DesignEvaluation:
     d_index: dict
     suspension: tuple
     profile: tuple
+    force_names: tuple = ()
+    force_rms: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    d_force_rms: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
 
 
 def index_exponent(name: str) -> float:
@@ -135,6 +144,7 @@ def design_evaluation(
     controller_gradient: Mapping | None = None,
     suspension: bool = False,
     profile: bool = False,
+    forces: bool = False,
 ) -> DesignEvaluation:
     """Values and exact gradients for one vehicle and model at many speeds (one call).
 
@@ -163,6 +173,9 @@ def design_evaluation(
         realization with respect to its own parameters (a parametrised family).
     suspension, profile : bool
         Also the suspension outputs, and the maximum of N_MV along the carbody.
+    forces : bool
+        Also the r.m.s. force of each actuator the controller drives, with
+        its gradient (needs a controller).
 
     Returns
     -------
@@ -171,6 +184,8 @@ def design_evaluation(
     names = check_parameters(gradient) if gradient else ()
     if controller is None and controller_gradient:
         raise InputError("controller_gradient", list(controller_gradient), "needs a controller")
+    if controller is None and forces:
+        raise InputError("forces", forces, "needs a controller (the forces are its outputs)")
     nb = model_bending(model, vehicle)
     V = np.asarray(speeds_kmh, float) / 3.6
     offsets = axle_offsets(vehicle)
@@ -182,15 +197,16 @@ def design_evaluation(
 
         def build(w):
             cl = closed_loop(vehicle, model, controller, standard=w)
-            return loop_channels(cl, names, controller_gradient)
+            return loop_channels(cl, names, controller_gradient, forces=forces)
 
     all_names = (*names, *knames)
     phi = carbody_shape(vehicle, np.asarray(x, float), nb) if len(x) else np.zeros((0, 2 + nb))
     weightings = dict.fromkeys([standard, *(INDICES[n].weighting for n in indices if n != "nmv")])
     var, dvar, Sig = {}, {}, {}
-    susp_ch = None
+    susp_ch = force_ch = None
     for w in weightings:
-        acc, susp_ch = build(w)
+        acc, susp_ch, *rest = build(w)
+        force_ch = rest[0] if rest else None
         S, dS = _solve(acc, offsets, V, track, w)
         Sig[w] = (S, dS)
         form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), phi.shape[1] ** 2).T
@@ -213,7 +229,15 @@ def design_evaluation(
         if suspension
         else ()
     )
-    return DesignEvaluation(all_names, np.array(kmh), N, dN, index, d_index, susp, prof)
+    ev = DesignEvaluation(all_names, np.array(kmh), N, dN, index, d_index, susp, prof)
+    if force_ch is None:
+        return ev
+    S, dS = _solve(force_ch, offsets, V, track, None)
+    rms = np.sqrt(np.diagonal(S, axis1=1, axis2=2))  # (S, F)
+    dvar = np.diagonal(dS, axis1=2, axis2=3)  # (q, S, F)
+    # a force that is zero (a zero gain) has a zero variance gradient too: 0 there
+    drms = np.divide(dvar, 2 * rms, out=np.zeros_like(dvar), where=rms > 0)
+    return replace(ev, force_names=cl0.actuators, force_rms=rms, d_force_rms=drms)
 
 
 def _profile_rows(vehicle, nb, model, kmh, S, dS, names) -> tuple:
