@@ -151,10 +151,11 @@ class BandPassSkyhook(ControllerStructure):
     Parameters
     ----------
     start : mapping, optional
-        ``g1, g2`` (N·s/m), ``f_l, f_h`` (Hz); by default 3e4, 3e4, 0.2, 8.
+        ``g1, g2`` (N·s/m), ``f_l, f_h`` (Hz); by default 3e4, 3e4, 0.2, 10.
     bounds : mapping, optional
-        By default ``g`` in [0, 2e5] N·s/m, ``f_l`` in [0.02, 1] Hz and
-        ``f_h`` in [1, 30] Hz.  The ``f_l`` bounds must lie below the
+        By default ``g`` in [0, 1e6] N·s/m, ``f_l`` in [0.02, 8] Hz and
+        ``f_h`` in [8, 100] Hz (a band as narrow as one around the first
+        bending mode is within reach).  The ``f_l`` bounds must lie below the
         ``f_h`` bounds, so the corners stay ordered.
     scales : mapping, optional
         By default log for the corners, linear for the gains.
@@ -163,9 +164,9 @@ class BandPassSkyhook(ControllerStructure):
     names = ("g1", "g2", "f_l", "f_h")
 
     def __init__(self, start=None, bounds=None, scales=None) -> None:
-        start = {"g1": 3e4, "g2": 3e4, "f_l": 0.2, "f_h": 8.0} if start is None else start
+        start = {"g1": 3e4, "g2": 3e4, "f_l": 0.2, "f_h": 10.0} if start is None else start
         if bounds is None:
-            bounds = {"g1": (0.0, 2e5), "g2": (0.0, 2e5), "f_l": (0.02, 1.0), "f_h": (1.0, 30.0)}
+            bounds = {"g1": (0.0, 1e6), "g2": (0.0, 1e6), "f_l": (0.02, 8.0), "f_h": (8.0, 100.0)}
         scales = {"f_l": "log", "f_h": "log"} if scales is None else scales
         super().__init__(start, bounds, scales)
         if self.bounds["f_l"][1] > self.bounds["f_h"][0]:
