@@ -124,11 +124,31 @@ class ControllerStructure:
         return out
 
     def realize(self, theta: Mapping) -> ct.StateSpace:
-        """The controller at ``theta``, a named continuous-time StateSpace."""
+        """The controller at ``theta``, a named continuous-time StateSpace.
+
+        Parameters
+        ----------
+        theta : mapping
+            ``{name: value}`` for every parameter.
+
+        Returns
+        -------
+        control.StateSpace
+        """
         raise NotImplementedError
 
     def tangents(self, theta: Mapping) -> dict[str, tuple[np.ndarray, ...]]:
-        """``{name: (dA_k, dB_k, dC_k, dD_k)}`` of :meth:`realize` at ``theta``."""
+        """``{name: (dA_k, dB_k, dC_k, dD_k)}`` of :meth:`realize` at ``theta``.
+
+        Parameters
+        ----------
+        theta : mapping
+            ``{name: value}`` for every parameter.
+
+        Returns
+        -------
+        dict of str to tuple of ndarray
+        """
         raise NotImplementedError
 
     def __repr__(self) -> str:
@@ -185,7 +205,17 @@ class BandPassSkyhook(ControllerStructure):
         return t, wl, wh
 
     def realize(self, theta: Mapping) -> ct.StateSpace:
-        """The controller at ``theta``: 4 states, ``v_pivot1, v_pivot2`` to ``F_sec1, F_sec2``."""
+        """The controller at ``theta``: 4 states, ``v_pivot1, v_pivot2`` to ``F_sec1, F_sec2``.
+
+        Parameters
+        ----------
+        theta : mapping
+            ``{name: value}`` for every parameter.
+
+        Returns
+        -------
+        control.StateSpace
+        """
         import control as ct
 
         t, wl, wh = self._blocks(theta)
@@ -201,7 +231,17 @@ class BandPassSkyhook(ControllerStructure):
         )  # fmt: skip
 
     def tangents(self, theta: Mapping) -> dict[str, tuple[np.ndarray, ...]]:
-        """Exact ``(dA_k, dB_k, dC_k, dD_k)`` of :meth:`realize` (dω/df = 2π)."""
+        """Exact ``(dA_k, dB_k, dC_k, dD_k)`` of :meth:`realize` (dω/df = 2π).
+
+        Parameters
+        ----------
+        theta : mapping
+            ``{name: value}`` for every parameter.
+
+        Returns
+        -------
+        dict of str to tuple of ndarray
+        """
         _, wl, wh = self._blocks(theta)
         out = {}
         for name in self.names:
@@ -271,14 +311,34 @@ class StaticStructure(ControllerStructure):
         super().__init__(start, bounds, scales)
 
     def realize(self, theta: Mapping) -> ct.StateSpace:
-        """The static gain at ``theta``."""
+        """The static gain at ``theta``.
+
+        Parameters
+        ----------
+        theta : mapping
+            ``{name: value}`` for every parameter.
+
+        Returns
+        -------
+        control.StateSpace
+        """
         t = self._values("theta", theta)
         b = self._basis
         D = sum(t[n] * b.D[n] for n in self.names)
         return static_gain(D, b.inputs, b.outputs, name=self.label)
 
     def tangents(self, theta: Mapping) -> dict[str, tuple[np.ndarray, ...]]:
-        """``dD_k/dθ_j = D_j`` (exact: the gain is linear)."""
+        """``dD_k/dθ_j = D_j`` (exact: the gain is linear).
+
+        Parameters
+        ----------
+        theta : mapping
+            ``{name: value}`` for every parameter.
+
+        Returns
+        -------
+        dict of str to tuple of ndarray
+        """
         self._values("theta", theta)
         b = self._basis
         ni, no = len(b.inputs), len(b.outputs)
