@@ -62,17 +62,17 @@ def main(out_dir: Path) -> None:
     limit = worst_stroke(v)
     bounds = {n: (getattr(v, n) / 2, getattr(v, n) * 2) for n in NAMES}
     t0 = time.perf_counter()
-    res = railss.optimize(
-        v, params=bounds, speeds_kmh=SPEEDS, constraints={"stroke_rms_m": limit}
-    )
+    res = railss.optimize(v, params=bounds, speeds_kmh=SPEEDS, constraints={"stroke_rms_m": limit})
     took = time.perf_counter() - t0
     print(res.table())
     print(f"optimised in {took:.1f} s ({res.evaluations} exact evaluations with gradients)")
     levels = 5 if os.environ.get("RAILSS_FULL") else 3
     n_grid, values = grid_best(v, bounds, limit, levels)
     print(f"brute-force grid, {levels} levels per parameter ({levels ** len(NAMES)} designs):")
-    print(f"  best feasible worst N_MV {n_grid:.4f} at "
-          + ", ".join(f"{n} = {x:.4g}" for n, x in zip(NAMES, values, strict=True)))
+    print(
+        f"  best feasible worst N_MV {n_grid:.4f} at "
+        + ", ".join(f"{n} = {x:.4g}" for n, x in zip(NAMES, values, strict=True))
+    )
     print(f"  optimiser {res.objective:.4f}: {'better' if res.objective <= n_grid else 'WORSE'}")
     fig = res.plot()
     fig.savefig(out_dir / "optimise_suspension.png", dpi=110)

@@ -67,7 +67,7 @@ class Evaluation:
 class EpigraphSolution:
     """What :func:`solve_epigraph` found.
 
-    Attributes
+    Parameters
     ----------
     u : ndarray
         The best point in the unit box.

@@ -19,7 +19,7 @@ BOUND_RTOL = 1e-6
 class ConstraintValue:
     """A constraint at the optimum: its worst value over the envelope and its limit.
 
-    Attributes
+    Parameters
     ----------
     name : str
         ``stroke_rms_m`` or ``q_ratio``.
@@ -45,7 +45,13 @@ class ConstraintValue:
         return self.value <= self.limit * (1 + 1e-6)
 
     def to_dict(self) -> dict[str, object]:
-        """``{name, value, limit, active}``, JSON-ready."""
+        """The constraint as JSON.
+
+        Returns
+        -------
+        dict
+            ``{name, value, limit, active}``.
+        """
         return {"name": self.name, "value": self.value, "limit": self.limit, "active": self.active}
 
 
@@ -53,7 +59,7 @@ class ConstraintValue:
 class OptimizeResult:
     """An optimised design over the operating envelope (:func:`railss.optimize`).
 
-    Attributes
+    Parameters
     ----------
     vehicle, start_vehicle : Vehicle
         The optimal and the start design.
@@ -148,7 +154,14 @@ class OptimizeResult:
         return _worst(self.start_terms)
 
     def warnings(self) -> list[str]:
-        """Plain statements of what makes this optimum less than it seems (empty when none)."""
+        """Plain statements of what makes this optimum less than it seems.
+
+        Returns
+        -------
+        list of str
+            One sentence each: an infeasible start, a solver that stopped, no
+            feasible design, a parameter at a bound; empty when none applies.
+        """
         out = []
         if not self.start_feasible:
             bad = ", ".join(
@@ -166,7 +179,13 @@ class OptimizeResult:
         return out
 
     def table(self) -> str:
-        """The optimum as text: status, objective, parameters and constraints."""
+        """The optimum as text: status, objective, parameters and constraints.
+
+        Returns
+        -------
+        str
+            The table, with a ``warning:`` line for each of :meth:`warnings`.
+        """
         speed, where = self.worst
         s0, w0 = self.start_worst
         loc = f"{where:.2f} m" if isinstance(where, float) else where
@@ -193,7 +212,15 @@ class OptimizeResult:
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, object]:
-        """The JSON form of ``railss optimize --json``."""
+        """The JSON form of ``railss optimize --json``.
+
+        Returns
+        -------
+        dict
+            ``status``, ``objective``, ``start_objective``, ``parameters``,
+            ``constraints``, ``evaluations``, ``speeds_kmh``, ``region`` and the
+            rest of the result, JSON-ready.
+        """
         return {
             "status": self.status,
             "message": self.message,

@@ -39,7 +39,7 @@ BETWEEN_PIVOTS_POINTS = 97
 class TermSpec:
     """What the terms are: speeds, region, index, model, controller, whether suspension outputs.
 
-    Attributes
+    Parameters
     ----------
     speeds_kmh : tuple of float
     region : {'carbody', 'between-pivots', 'points'}
@@ -64,7 +64,7 @@ class TermSpec:
 class Terms:
     """Values and gradients for one vehicle on one track.
 
-    Attributes
+    Parameters
     ----------
     speeds_kmh : ndarray, shape (S,)
     track_label : str
