@@ -227,6 +227,7 @@ PACKAGE_ENTRY_POINTS = {
     "active.plant": {"actuated_model", "actuated_pm_models", "plant_matrices"},
     "active.controllers": {"modal_skyhook", "check_signals"},
     "active.closedloop": {"closed_loop"},
+    "active.structures": {"modal_skyhook_structure", "centre_skyhook_structure"},
     "ride.comfort_index": {"comfort", "carbody_covariance"},
     "ride.comfort_profile": {"comfort_profile", "profile_max", "profile_from_covariance"},
     "ride.measured_comfort": {"measured_comfort"},
