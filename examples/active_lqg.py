@@ -1,4 +1,8 @@
-"""An LQG design on the Padé design plant against the best skyhook of the same force.
+"""
+LQG against skyhook at the same actuator force
+==============================================
+
+An LQG design on the Padé design plant against the best skyhook of the same force.
 
 At 250 km/h on the poor track, for force budgets of 1, 2 and 4 kN r.m.s. per
 actuator:
@@ -13,13 +17,15 @@ actuator:
 Both are judged exactly (``railss.comfort`` and ``comfort_profile`` with
 ``controller=``: axle delays exact); the LQG is also judged on its own design
 plant (:func:`railss.design.lqg.design_comfort`), to show the Padé error.  Writes
-``active_lqg.csv``.
+``active_lqg.csv``.  The documentation's gallery (``RAILSS_GALLERY=1``) runs
+the 2 kN budget only; the script runs all three.
 
 Usage: python examples/active_lqg.py [OUTPUT_DIR]   (default: ./railss-output)
 """
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -33,6 +39,8 @@ from railss.io.output import write_atomic
 
 SPEED = 250.0
 BUDGETS = (1000.0, 2000.0, 4000.0)  # N r.m.s. per actuator
+if os.environ.get("RAILSS_GALLERY"):  # the documentation's gallery: the middle budget only
+    BUDGETS = (2000.0,)
 
 
 def busiest(K, vehicle=None, speed=SPEED):

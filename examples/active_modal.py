@@ -1,4 +1,8 @@
-"""Modal skyhook (bounce and pitch gains) and what a centre carbody actuator adds for bending.
+"""
+Modal skyhook and a centre actuator for bending
+===============================================
+
+Modal skyhook (bounce and pitch gains) and what a centre carbody actuator adds for bending.
 
 At 250 km/h on the poor track, Table 1, exact closed-loop values:
 
@@ -11,13 +15,15 @@ At 250 km/h on the poor track, Table 1, exact closed-loop values:
 3. the LQG design of :func:`railss.design.lqg.lqg_design` with and without the
    centre actuator, each actuator within 2 kN r.m.s.
 
-Writes ``active_modal.png`` (N_MV along the carbody).
+Writes ``active_modal.png`` (N_MV along the carbody).  The documentation's
+gallery (``RAILSS_GALLERY=1``) designs the LQG with the centre actuator only.
 
 Usage: python examples/active_modal.py [OUTPUT_DIR]   (default: ./railss-output)
 """
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -76,7 +82,10 @@ def main(out_dir: Path) -> None:
         K = modal_skyhook(2e5, 2e5 * a2, c_bending=ck, vehicle=v)
         prof = row(f"skyhook + centre {ck / 1e3:.0f} kN s/m", K, v)
     profiles["skyhook 100 kN s/m + centre 300 kN s/m"] = prof
-    for name, act in (("LQG 2 kN, pivots only", ()), ("LQG 2 kN, + centre actuator", (v.L / 2,))):
+    lqgs = (("LQG 2 kN, pivots only", ()), ("LQG 2 kN, + centre actuator", (v.L / 2,)))
+    if os.environ.get("RAILSS_GALLERY"):  # the documentation's gallery: one LQG design
+        lqgs = lqgs[1:]
+    for name, act in lqgs:
         K = lqg_design(v, SPEED, force_rms_target=2000.0, actuators_x=act)
         profiles[name] = row(name, K, v)
 

@@ -1,4 +1,8 @@
-"""Closed-loop frequency response at the three points, and N_MV along the carbody.
+"""
+Closed-loop frequency response and N_MV along the carbody
+=========================================================
+
+Closed-loop frequency response at the three points, and N_MV along the carbody.
 
 At 250 km/h, Table 1: the carbody acceleration per unit track irregularity
 (the four axles with their exact delays, ``exp(iω tau_j)``, eq. 6) at the

@@ -1,4 +1,8 @@
-"""Skyhook at the pivots: N_MV against r.m.s. actuator force, 100-300 km/h, poor track.
+"""
+Skyhook: comfort against actuator force
+=======================================
+
+Skyhook at the pivots: N_MV against r.m.s. actuator force, 100-300 km/h, poor track.
 
 For each speed and skyhook gain C (``F_sec_i = -C v_pivot_i``), the exact
 closed-loop N_MV at the front, centre and rear and its maximum along the whole

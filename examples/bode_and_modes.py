@@ -1,14 +1,21 @@
-"""Modes, Bode plots and the frequency-band breakdown of the comfort index.
+"""
+Modes, Bode plots and the band breakdown
+========================================
+
+Modes, Bode plots and the frequency-band breakdown of the comfort index.
 
 Usage: python examples/bode_and_modes.py [OUTPUT_DIR]   (default ./railss-output)
 
 Writes the mode shapes of the flexible carbody, a Bode figure at the three
 reference points (four axles with their delays, and axle 1 alone), the band
-breakdown at 250 km/h and a full HTML report, and prints the tables.
+breakdown at 250 km/h and a full HTML report, and prints the tables.  The
+documentation's gallery (``RAILSS_GALLERY=1``) leaves the report out (see
+:doc:`/reports`).
 """
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -62,6 +69,8 @@ def main(out: Path) -> None:
         save_figure(ax[0].figure, out / f"bands_{model}_250kmh.png", dpi=90)
         plt.close(ax[0].figure)
 
+    if os.environ.get("RAILSS_GALLERY"):  # the documentation's gallery: no report
+        return
     report = write_report(out / "report", vehicle, [250.0])
     print(f"\nwrote {report / 'index.html'}")
 

@@ -1,4 +1,9 @@
-"""N_MV at 250 km/h at the three reference points and along the carbody (Table 1 vehicle)."""
+"""
+N_MV against speed and along the carbody
+========================================
+
+N_MV at 250 km/h at the three reference points and along the carbody (Table 1 vehicle).
+"""
 
 import sys
 from pathlib import Path

@@ -1,4 +1,8 @@
-"""Check the paper's claim on a fine speed grid, among the 3 points and along the carbody.
+"""
+Where is the critical point? A fine speed grid
+==============================================
+
+Check the paper's claim on a fine speed grid, among the 3 points and along the carbody.
 
 The paper (section 4) says the flexible carbody's critical point stays "above
 one of the bogies, irrespective of the running behaviour".  This script sweeps

@@ -1,4 +1,8 @@
-"""A design study: N_MV over a grid of EI x zeta_c x speed, with the critical point.
+"""
+A design study over bending stiffness and damping
+=================================================
+
+A design study: N_MV over a grid of EI x zeta_c x speed, with the critical point.
 
 Writes the long table as CSV and prints, per EI and zeta_c, the worst speed
 and where the comfort is worst.  Pass ``engine=Engine(workers=2)`` to run it on

@@ -1,4 +1,8 @@
-"""N_MV and Sperling's Wz against speed at the three points, both carbody models.
+"""
+N_MV and Sperling's Wz against speed
+====================================
+
+N_MV and Sperling's Wz against speed at the three points, both carbody models.
 
 Table 1 vehicle, poor track (A = 1.080e-6 rad·m), 10-300 km/h every 2 km/h.
 Black dots mark the critical point (the largest value among the three points)

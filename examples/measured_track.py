@@ -1,4 +1,8 @@
-"""A measured track: its Welch spectrum, the fit of eq. (23) and the nearest standard spectra.
+"""
+A measured track: spectrum and fit
+==================================
+
+A measured track: its Welch spectrum, the fit of eq. (23) and the nearest standard spectra.
 
 Reads ``measured_track.csv`` next to this script (1.2 km of vertical profile at a
 1 m step, distance and irregularity in metres) and writes into the output
@@ -26,7 +30,11 @@ from railss.track.estimate import estimate_track
 from railss.track.measured import read_track
 from railss.track.standard import TRACK_SPECTRA
 
-CSV = Path(__file__).with_name("measured_track.csv")
+try:
+    HERE = Path(__file__).parent
+except NameError:  # the gallery and its notebooks run from the examples directory
+    HERE = Path.cwd()
+CSV = HERE / "measured_track.csv"
 
 
 def main(out: Path) -> None:

@@ -1,4 +1,8 @@
-"""A design study of a million cases on a Dask cluster, written in parts as it runs.
+"""
+A million-case study on a Dask cluster
+======================================
+
+A design study of a million cases on a Dask cluster, written in parts as it runs.
 
 The grid is EI x k_zc x speed: vehicles of every bending stiffness and
 secondary stiffness, each at 25 speeds from 40 to 360 km/h on the poor track.
@@ -106,7 +110,9 @@ def run_part(study: Study, axes: tuple, index: int, start: int, stop: int, out_d
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description="A design study of a million cases on a Dask cluster."
+    )
     parser.add_argument("out_dir", nargs="?", default="railss-output", type=Path)
     parser.add_argument("--cases", type=int, default=2000, help="cases to run (default 2000)")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler")
@@ -148,4 +154,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    if status:  # (the gallery runs the script in its own process: no exit on success)
+        sys.exit(status)

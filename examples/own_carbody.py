@@ -1,4 +1,8 @@
-"""Your own carbody: modal data from a file (own_carbody.toml) against the paper's beam.
+"""
+Your own carbody from modal data
+================================
+
+Your own carbody: modal data from a file (own_carbody.toml) against the paper's beam.
 
 Reads the two vertical bending modes of a finite-element carbody, compares the
 vehicle's modes and N_MV with those of the Table 1 beam, then writes the beam's
@@ -12,7 +16,10 @@ import numpy as np
 
 import railss
 
-HERE = Path(__file__).parent
+try:
+    HERE = Path(__file__).parent
+except NameError:  # the gallery and its notebooks run from the examples directory
+    HERE = Path.cwd()
 
 
 def main(out: Path) -> None:

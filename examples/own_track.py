@@ -1,4 +1,8 @@
-"""Your own track: N_MV on a measured profile, two ways, a run over it, and the standard spectra.
+"""
+Comfort on your own measured track
+==================================
+
+Your own track: N_MV on a measured profile, two ways, a run over it, and the standard spectra.
 
 Reads ``measured_track.csv`` next to this script (1.2 km of vertical profile at
 a 1 m step) and writes ``own_track.json`` into the output directory (argv[1],
@@ -20,7 +24,11 @@ from railss.ride.measured_comfort import measured_comfort
 from railss.timedomain.run import simulate
 from railss.track.measured import read_track
 
-CSV = Path(__file__).with_name("measured_track.csv")
+try:
+    HERE = Path(__file__).parent
+except NameError:  # the gallery and its notebooks run from the examples directory
+    HERE = Path.cwd()
+CSV = HERE / "measured_track.csv"
 SPEEDS = [100.0, 160.0]
 
 

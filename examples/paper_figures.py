@@ -1,4 +1,8 @@
-"""The paper's Figures 2-6 through the Python API, saved as PNG.
+"""
+The paper's figures
+===================
+
+The paper's Figures 2-6 through the Python API, saved as PNG.
 
 Usage: python examples/paper_figures.py [OUTPUT_DIR]   (default: ./railss-output)
 """

@@ -1,4 +1,8 @@
-"""A time-domain run over a random track next to the spectral N_MV of eq. (29).
+"""
+Time-domain simulation against the spectral result
+==================================================
+
+A time-domain run over a random track next to the spectral N_MV of eq. (29).
 
 Writes into the output directory (argv[1], default ./railss-output):
 
@@ -6,8 +10,11 @@ Writes into the output directory (argv[1], default ./railss-output):
   and the running 5-s r.m.s. of a 600 s run at 200 km/h (flexible carbody);
 * ``simulation_vs_spectral.png``: N_MV against speed from eq. (29), with the
   time-domain estimates (mean ± 1 sd of 4 seeds × 100 s) at five speeds.
+
+The documentation's gallery (``RAILSS_GALLERY=1``) runs 2 seeds a speed.
 """
 
+import os
 import sys
 from pathlib import Path
 
@@ -26,6 +33,8 @@ from railss.vehicle.params import Vehicle
 
 SPEEDS = (100, 150, 200, 250, 300)
 SEEDS = range(4)
+if os.environ.get("RAILSS_GALLERY"):  # the documentation's gallery: two runs a speed
+    SEEDS = range(2)
 
 
 def main(out: Path) -> None:
