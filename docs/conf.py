@@ -50,7 +50,8 @@ def _write_exports() -> None:
     """The summary table of the top-level names, from ``railss.__all__``."""
     lines = [".. autosummary::", "   :nosignatures:", ""]
     for name in railss.__all__:
-        lines.append(f"   ~railss.{railss._EXPORTS[name].replace('/', '.')}.{name}")
+        module = getattr(railss, name).__module__  # where it is defined and documented
+        lines.append(f"   ~{module}.{name}")
     out = HERE / "_generated" / "exports.inc"
     out.parent.mkdir(exist_ok=True)
     text = "\n".join(lines) + "\n"

@@ -51,7 +51,7 @@ print(result.table())
 # to plain data (``to_dict()``) or to a pandas frame (``to_pandas()``):
 
 row = result.critical()[0]
-print(f"critical point at {row.speed_kmh:g} km/h ({row.model}): {row.point}, N_MV = {row.N_MV:.3f}")
+print(f"{row.speed_kmh:g} km/h, {row.model}: {row.point}, N_MV = {row.N_MV:.3f}")
 
 # %%
 # Along the carbody
@@ -61,7 +61,7 @@ print(f"critical point at {row.speed_kmh:g} km/h ({row.model}): {row.point}, N_M
 # evaluates N_MV(x) along the whole carbody, here at 250 km/h.
 
 profile = railss.comfort_profile(vehicle, 250)
-print(f"largest N_MV = {profile.N_max:.3f} at x = {profile.x_max:.2f} m (L = {vehicle.L:g} m)")
+print(f"largest N_MV {profile.N_max:.3f} at x = {profile.x_max:.2f} m")
 ax = profile.plot()
 
 # %%
@@ -74,11 +74,11 @@ ax = profile.plot()
 # point of each case.
 
 study = railss.sweep({"EI": np.linspace(1.5e9, 9.5e9, 17)}, speeds_kmh=250)
-print(f"{'EI [N m2]':>10} {'critical':>8} {'N_MV':>6} {'max along':>9} {'at x [m]':>8}")
+print("EI [N m2]  critical  N_MV  max along  at x [m]   (flexible)")
 for c in study.critical():
     if c["model"] == "flexible":
-        ei, point, n, n_max, x_max = (c[k] for k in ("EI", "point", "N_MV", "N_max", "x_max"))
-        print(f"{ei:10.3g} {point:>8} {n:6.3f} {n_max:9.3f} {x_max:8.2f}")
+        ei, n, n_max, x_max = c["EI"], c["N_MV"], c["N_max"], c["x_max"]
+        print(f"{ei:9.3g} {c['point']:>9} {n:5.3f} {n_max:10.3f} {x_max:9.2f}")
 ax = study.plot()
 
 # %%
@@ -122,14 +122,15 @@ budget = max(a.force_rms_N for a in lqg.actuators)
 
 def busier_force(C):
     """r.m.s. force of the busier actuator with skyhook gain C, N."""
-    return max(a.force_rms_N for a in railss.comfort(vehicle, 250, controller=skyhook(C)).actuators)
+    res = railss.comfort(vehicle, 250, controller=skyhook(C))
+    return max(a.force_rms_N for a in res.actuators)
 
 
 C = brentq(lambda c: busier_force(c) - budget, 1e3, 1e6, rtol=1e-4)
 sky = railss.comfort(vehicle, 250, controller=skyhook(C))
 passive = railss.comfort(vehicle, 250)
 
-print(f"{'250 km/h, poor track':<28} {'front':>6} {'centre':>6} {'rear':>6}  forces [N]")
+print(f"{'250 km/h':<24} {'front':>6} {'centre':>6} {'rear':>6}  forces [N]")
 for name, res in (
     ("passive", passive),
     (f"skyhook C = {C / 1e3:.0f} kN s/m", sky),
@@ -137,7 +138,7 @@ for name, res in (
 ):
     N = " ".join(f"{r.N_MV:6.3f}" for r in res.rows)
     F = ", ".join(f"{a.force_rms_N:.0f}" for a in res.actuators) or "-"
-    print(f"{name:<28} {N}  {F}")
+    print(f"{name:<24} {N}  {F}")
 
 # %%
 # The same force buys much more comfort with the LQG design: its estimator
@@ -167,8 +168,8 @@ ax.legend()
 # * :doc:`/cli` — the same from the command line (``railss comfort --speed 250``);
 # * the other examples of this gallery, and the :doc:`/api`.
 
-if __name__ == "__main__" and "ipykernel" not in sys.modules and len(sys.argv) > 1:
-    # run as a script with an output directory: keep the figures
+if __name__ == "__main__" and len(sys.argv) > 1 and "ipykernel" not in sys.modules:
+    # run as a script with an output directory, keep the figures
     out = Path(sys.argv[1])
     out.mkdir(parents=True, exist_ok=True)
     for num in plt.get_fignums():

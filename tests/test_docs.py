@@ -131,7 +131,8 @@ def test_no_page_loads_anything_from_the_network(html, pages):
         for css in page.styles:
             loaded += [(name, "style", u) for u in remote_urls_in_css(css)]
     for css in html.rglob("*.css"):
-        loaded += [(str(css.relative_to(html)), "css", u) for u in remote_urls_in_css(css.read_text())]
+        name = css.relative_to(html).as_posix()
+        loaded += [(name, "css", u) for u in remote_urls_in_css(css.read_text())]
     assert not loaded, loaded[:10]
 
 
@@ -155,7 +156,8 @@ def test_math_is_rendered_by_the_bundled_mathjax(html, pages):
         for src in scripts:
             assert not REMOTE.match(src), src
             path = page.local(src)
-            assert path.is_file() and path.is_relative_to(html / "_static"), src
+            assert path.is_file(), src
+            assert path.is_relative_to(html / "_static"), src
     # the CHTML output's fonts, which MathJax loads next to its script
     fonts = html / "_static" / "mathjax" / "output" / "chtml" / "fonts" / "woff-v2"
     assert len(list(fonts.glob("*.woff"))) > 10
@@ -173,10 +175,13 @@ def test_every_example_is_in_the_gallery(html, pages):
         assert (html / "_images" / f"sphx_glr_{stem}_thumb.png").is_file(), stem
         page = pages[f"auto_examples/{stem}.html"]
         downloads = [a["href"] for a in page.find("a", **{"class": "download"})]
+        files = {}
         for suffix in (".py", ".ipynb"):
             (href,) = [h for h in downloads if h.endswith(stem + suffix)]
-            assert page.local(href).is_file(), href
-        notebook = json.loads(page.local(next(h for h in downloads if h.endswith(".ipynb"))).read_text())
+            files[suffix] = page.local(href)
+            assert files[suffix].is_file(), href
+        assert files[".py"].read_text() == script.read_text(), stem  # the script as it is
+        notebook = json.loads(files[".ipynb"].read_text())
         assert any(c["cell_type"] == "code" for c in notebook["cells"]), stem
         # its code is shown, and it ran: its printed output is on the page
         assert page.find("div", **{"class": "highlight-Python"}), stem
@@ -205,6 +210,11 @@ def test_every_module_has_an_api_page(html):
     ]
     missing = [n for n in names[1:] if not (html / "generated" / f"{n}.html").is_file()]
     assert not missing
+    # the table of the top-level names links each to the page that documents it
+    api = Page(html / "api.html")
+    linked = {a.get("title") for a in api.find("a", **{"class": "reference internal"})}
+    for name in railss.__all__:
+        assert f"{getattr(railss, name).__module__}.{name}" in linked, name
     page = Page(html / "generated" / "railss.ride.comfort_index.html")
     assert page.find("table", **{"class": "autosummary"})  # the summary table
     assert page.find("dt", id="railss.ride.comfort_index.comfort")  # and the function itself
