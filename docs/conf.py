@@ -69,6 +69,9 @@ sphinx_gallery_conf = {
     "within_subsection_order": "railss_gallery.GalleryOrder",
     "reset_argv": "railss_gallery.reset_argv",
     "image_scrapers": ("railss_gallery.saved_figures", "matplotlib"),
+    # a notebook's sys.argv is the kernel's: give the scripts their output directory
+    "first_notebook_cell": 'import sys\n\nsys.argv[1:] = ["railss-output"]  # the output directory',
+    "promote_jupyter_magic": False,
     "matplotlib_animations": False,
     "download_all_examples": False,
     "remove_config_comments": True,

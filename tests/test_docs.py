@@ -182,7 +182,9 @@ def test_every_example_is_in_the_gallery(html, pages):
             assert files[suffix].is_file(), href
         assert files[".py"].read_text() == script.read_text(), stem  # the script as it is
         notebook = json.loads(files[".ipynb"].read_text())
-        assert any(c["cell_type"] == "code" for c in notebook["cells"]), stem
+        code = ["".join(c["source"]) for c in notebook["cells"] if c["cell_type"] == "code"]
+        assert 'sys.argv[1:] = ["railss-output"]' in code[0], stem  # not the kernel's argv
+        assert len(code) > 1, stem
         # its code is shown, and it ran: its printed output is on the page
         assert page.find("div", **{"class": "highlight-Python"}), stem
         assert page.find("div", **{"class": "sphx-glr-script-out"}), stem
