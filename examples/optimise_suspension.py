@@ -1,4 +1,9 @@
-"""Re-tuning the Table 1 suspension over 60-300 km/h, with the stroke held at Table 1's.
+"""
+Re-tuning the Table 1 suspension over 60-300 km/h
+=================================================
+
+The four vertical suspension elements re-tuned for the lowest worst N_MV along the carbody,
+with the stroke held at Table 1's.
 
 The Table 1 vehicle's worst N_MV along the whole carbody between 60 and
 300 km/h (poor track, flexible carbody) is 4.47, at the rear end at 300 km/h.

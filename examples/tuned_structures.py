@@ -1,4 +1,8 @@
-"""Tuned controller structures against the best plain skyhook, 60-350 km/h, 2 kN per actuator.
+"""
+Tuned controller structures
+===========================
+
+Tuned controller structures against the best plain skyhook, 60-350 km/h, 2 kN per actuator.
 
 Poor track, flexible carbody, N_MV judged as its maximum along the whole
 carbody (ends included).  The plain skyhook's single gain is the largest
