@@ -38,7 +38,7 @@ STAGES = [
     ("covariance.tables", "covariance.lyapunov", "covariance.spectral"),
     ("covariance.batched", "covariance.stacked", "covariance.integral"),
     ("covariance.profile", "covariance.band", "covariance.gradient", "covariance.suspension"),
-    ("active.plant", "active.controllers", "active.structures"),
+    ("active.actuator", "active.plant", "active.controllers", "active.structures"),
     (
         "active.closedloop",
         "active.loopint",
@@ -46,6 +46,7 @@ STAGES = [
         "active.loopbatch",
         "active.loopgrad",
     ),
+    ("active.schedule",),
     (
         "ride.suspension_result",
         "ride.comfort_result",

@@ -42,8 +42,10 @@ from .plant import PIVOT_SIGNALS, SECONDARY_ACTUATORS, actuator_points
 
 __all__ = [
     "check_signals",
+    "controller_from_data",
     "controller_from_file",
     "modal_skyhook",
+    "read_json",
     "skyhook",
     "static_gain",
 ]
@@ -323,16 +325,64 @@ def controller_from_file(
         non-finite or non-numeric entry, or names a signal the plant does not
         have; the message names the option, the file and the key.
     """
+    return controller_from_data(read_json(path, option), vehicle=vehicle, option=option, where=path)
+
+
+def read_json(path: str | os.PathLike, option: str = "path"):
+    """The JSON value of a controller file (read by :func:`railss.io.inputfile.read_input`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    option : str
+        What the errors name.
+
+    Returns
+    -------
+    object
+        The decoded JSON.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read or is not valid JSON.
+    """
+    text = read_input(path, option=option, what="controller file")
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        rule = f"is not valid JSON ({exc.msg}, line {exc.lineno})"
+        raise InputError(option, os.fsdecode(path), rule) from None
+
+
+def controller_from_data(
+    data, *, vehicle: Vehicle | None = None, option: str = "path", where="file"
+) -> ct.StateSpace:
+    """A controller from the decoded JSON object of :func:`controller_from_file`.
+
+    Parameters
+    ----------
+    data : object
+        ``{"A", "B", "C", "D", "inputs", "outputs"}``.
+    vehicle : Vehicle, optional
+        The signal names are checked against its plant.
+    option : str
+        What the errors name.
+    where : str or os.PathLike
+        The file (or the entry of a schedule) the errors name.
+
+    Returns
+    -------
+    control.StateSpace
+
+    Raises
+    ------
+    InputError
+        As :func:`controller_from_file`.
+    """
     import control as ct
 
-    text = read_input(path, option=option, what="controller file")
-    where = os.fsdecode(path)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(
-            option, where, f"is not valid JSON ({exc.msg}, line {exc.lineno})"
-        ) from None
+    where = os.fsdecode(where) if isinstance(where, os.PathLike | bytes) else where
     if not isinstance(data, dict):
         raise InputError(
             option, where, f"must hold a JSON object with keys {', '.join(_FILE_KEYS)}"

@@ -48,6 +48,7 @@ from ..vehicle.argument import as_vehicle
 from ..vehicle.beam import beam_modes
 from ..vehicle.carbody import carbody_points, carbody_shape
 from ..vehicle.params import Vehicle
+from .actuator import actuated_arrays, as_actuator
 
 __all__ = [
     "PIVOT_SIGNALS",
@@ -388,6 +389,7 @@ def plant_matrices(
     x=None,
     actuators_x=(),
     n_bending: int | None = None,
+    actuator=None,
 ) -> PlantMatrices:
     """The plant of :func:`plant` as arrays (the numeric core).
 
@@ -410,6 +412,10 @@ def plant_matrices(
         Positions of carbody point actuators, m from the front end.
     n_bending : int, optional
         Flexible carbody modes; the vehicle's carbody by default.
+    actuator : None, float, Actuator or LTI system, optional
+        Actuator dynamics (:mod:`railss.active.actuator`): the force inputs
+        become commands, followed by the actuator model's states (named
+        ``<force>_act<i>``, last).
 
     Returns
     -------
@@ -421,14 +427,21 @@ def plant_matrices(
     A, B = first_order(eom, forces=True)
     names, Sq, Sv, Sa = sensor_rows(vehicle, eom, points)
     n = eom.n_dof
+    C, D = np.hstack([Sq, Sv]) + Sa @ A[n:], Sa @ B[n:]
+    states = (*eom.coordinates, *(f"{q}_dot" for q in eom.coordinates))
+    act = as_actuator(actuator)
+    if act is not None:
+        cols = range(8, 8 + len(eom.force_names))
+        A, B, C, D = actuated_arrays(A, B, C, D, cols, act)
+        states += tuple(f"{f}_act{i}" for f in eom.force_names for i in range(act.n_states))
     return PlantMatrices(
         A,
         B,
-        np.hstack([Sq, Sv]) + Sa @ A[n:],
-        Sa @ B[n:],
+        C,
+        D,
         inputs=(*eom.inputs, *(f"{u}_dot" for u in eom.inputs), *eom.force_names),
         outputs=names,
-        states=(*eom.coordinates, *(f"{q}_dot" for q in eom.coordinates)),
+        states=states,
         name=f"railss_{model}_plant",
     )
 
@@ -441,6 +454,7 @@ def plant(
     x=None,
     actuators_x=(),
     n_bending: int | None = None,
+    actuator=None,
 ) -> ct.StateSpace:
     """The vehicle with its actuators and sensors as a python-control system.
 
@@ -458,6 +472,9 @@ def plant(
         Positions of carbody point actuators, m from the front end.
     n_bending : int, optional
         Flexible carbody modes; the vehicle's carbody by default.
+    actuator : None, float, Actuator or LTI system, optional
+        Actuator dynamics: the force inputs are then commands
+        (:func:`plant_matrices`).
 
     Returns
     -------
@@ -468,5 +485,6 @@ def plant(
         states ``<coordinate>`` and ``<coordinate>_dot``.
     """
     return plant_matrices(
-        vehicle, model, at=at, x=x, actuators_x=actuators_x, n_bending=n_bending
-    ).statespace()
+        vehicle, model, at=at, x=x, actuators_x=actuators_x, n_bending=n_bending,
+        actuator=actuator,
+    ).statespace()  # fmt: skip

@@ -38,6 +38,7 @@ import numpy as np
 from ..active.closedloop import closed_loop_of
 from ..active.loopbatch import loop_covariance_batch
 from ..active.loopcov import actuator_rows
+from ..active.schedule import ScheduledController, controller_at, controller_groups
 from ..covariance.batched import covariances, rowwise_product
 from ..covariance.profile import point_variances
 from ..covariance.spectral import SpectralModel, spectral_of
@@ -252,6 +253,7 @@ def comfort(
     profile: bool = False,
     gradient=None,
     controller_gradient=None,
+    actuator=None,
 ) -> ComfortResult:
     """N_MV (eq. 29), the weighted r.m.s. acceleration and other comfort indices per point.
 
@@ -311,6 +313,12 @@ def comfort(
     controller_gradient : mapping, optional
         ``{name: (dA_k, dB_k, dC_k, dD_k)}``: derivatives of the controller's
         realization with respect to its own parameters, differentiated too.
+        A :class:`railss.active.schedule.ScheduledController` closes the loop
+        at each speed with the controller its rule gives.
+    actuator : None, float, Actuator or LTI system, optional
+        Actuator dynamics (:mod:`railss.active.actuator`; a number is the
+        first-order lag's bandwidth in Hz): each force follows the
+        controller's command through it.
 
     Returns
     -------
@@ -327,6 +335,11 @@ def comfort(
     standard = check_standard(standard)
     names, duration = _resolve_indices(index, duration)
     if suspension or profile or gradient is not None or controller_gradient:
+        if isinstance(controller, ScheduledController):
+            rule = "takes no suspension, profile or gradient yet: give one LTI controller"
+            raise InputError("controller", "a ScheduledController", rule)
+        if controller is not None:
+            controller = controller_at(controller, None, actuator)
         result = comfort(
             vehicle, speeds, models=models, at=at, x=x, track=spec, method=method,
             standard=standard, index=names, duration=duration, engine=engine,
@@ -336,7 +349,9 @@ def comfort(
         return with_design(result, vehicle, models, speeds, points, spec, standard, *design)
     if controller is not None:
         options = (vehicle, speeds, models, points, spec, method, standard, names, duration)
-        return _comfort_closed_loop(*options, controller)
+        return _comfort_closed_loop(*options, controller, actuator)
+    if actuator is not None:
+        raise InputError("actuator", actuator, "needs a controller (the passive vehicle has none)")
     if engine is not None:
         if not isinstance(engine, Engine):
             raise InputError("engine", engine, "must be a railss.engine.Engine")
@@ -358,20 +373,35 @@ def comfort(
     return ComfortResult(tuple(rows), method, A, names, duration)
 
 
-def _comfort_closed_loop(vehicle, speeds, models, points, spec, method, standard, names, dur, K):
-    """:func:`comfort` with a controller in the loop, on any track: rows and actuator table."""
+def _comfort_closed_loop(
+    vehicle, speeds, models, points, spec, method, standard, names, dur, K, act
+):
+    """:func:`comfort` with a controller in the loop, on any track: rows and actuator table.
+
+    A schedule closes the loop at each speed with its controller (speeds that
+    share one are computed together); the rows keep the order of ``speeds``.
+    """
     xs, V, rows, actuators = np.array([p[1] for p in points]), np.array(speeds) / 3.6, [], []
+    groups = controller_groups(K, speeds, act)
     for model in models:
         pm = prepare(vehicle, model)
         phi = pm.shapes(xs)
         form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1)
         var = {}
+        by_speed: list = [None] * len(speeds)
         for w in _weightings(standard, names):
-            cl = closed_loop_of(pm, K, standard=w)
-            S, aux = loop_covariance_batch(cl, V, spec, method)  # all speeds at once
-            var[w] = rowwise_product(S.reshape(len(V), -1), form.T)
-            actuators += actuator_rows(cl, speeds, aux) if w == standard else []
+            var[w] = np.empty((len(speeds), len(phi)))
+            for Kv, idx in groups:
+                cl = closed_loop_of(pm, Kv, standard=w)
+                S, aux = loop_covariance_batch(cl, V[idx], spec, method)  # its speeds at once
+                var[w][idx] = rowwise_product(S.reshape(len(idx), -1), form.T)
+                if w == standard:
+                    f = len(cl.actuators)
+                    found = actuator_rows(cl, [speeds[i] for i in idx], aux)
+                    for n, i in enumerate(idx):
+                        by_speed[i] = found[n * f : (n + 1) * f]
         rows += _index_rows(model, speeds, points, var, standard, names, dur)
+        actuators += [r for group in by_speed for r in group]
     return ComfortResult(tuple(rows), method, track_A(spec), names, dur, tuple(actuators))
 
 

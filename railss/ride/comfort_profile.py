@@ -13,6 +13,7 @@ import numpy as np
 
 from ..active.closedloop import closed_loop_of
 from ..active.loopbatch import loop_covariance_batch
+from ..active.schedule import controller_at
 from ..covariance.profile import variance_max
 from ..errors import InputError
 from ..model.prepared import PreparedModel, prepare
@@ -150,6 +151,7 @@ def comfort_profile(
     index: str | Iterable[str] = "nmv",
     duration: float | None = None,
     controller=None,
+    actuator=None,
 ) -> ProfileResult:
     """N_MV(x) along the whole carbody, and its maximum (the true critical point).
 
@@ -163,8 +165,9 @@ def comfort_profile(
         Carbody model.
     n_points : int
         Grid points on [0, L] (the maximum is refined off the grid).
-    track, method, standard, controller
-        As for :func:`~railss.ride.comfort_index.comfort`.
+    track, method, standard, controller, actuator
+        As for :func:`~railss.ride.comfort_index.comfort` (a schedule gives its
+        controller at ``speed_kmh``).
     index : str or iterable of str
         Comfort indices, as for :func:`~railss.ride.comfort_index.comfort`: each other than ``nmv``
         is
@@ -184,6 +187,10 @@ def comfort_profile(
     names, duration = _resolve_indices(index, duration)
     x = np.linspace(0.0, vehicle.L, n_points)
     pm = prepare(vehicle, model)
+    if controller is not None:
+        controller = controller_at(controller, check_speed(speed_kmh), actuator)
+    elif actuator is not None:
+        raise InputError("actuator", actuator, "needs a controller (the passive vehicle has none)")
     profiles = {}
     for w in _weightings(standard, names):
         if controller is not None:

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from ..active.schedule import controller_at
 from ..errors import InputError
 from ..model.eom import carbody_points, carbody_shape, check_model, model_bending
 from ..ride.comfort_index import PHI_95, comfort
@@ -87,6 +88,7 @@ def simulate(
     standard: str = "en12299",
     sample_rate: float = DEFAULT_SAMPLE_RATE,
     controller=None,
+    actuator=None,
 ) -> SimulationResult:
     """Drive the vehicle over a random track and compute N_MV from the record.
 
@@ -122,7 +124,10 @@ def simulate(
         must not exceed :data:`MAX_STEPS`.
     controller : control.StateSpace or control.TransferFunction, optional
         A controller in the loop, as for :func:`railss.ride.comfort_index.comfort`
-        (the closed loop's cascade, :func:`railss.active.loopcov.loop_spectral_model`).
+        (the closed loop's cascade, :func:`railss.active.loopcov.loop_spectral_model`);
+        a schedule runs the controller it gives at ``speed_kmh``.
+    actuator : None, float, Actuator or LTI system, optional
+        Actuator dynamics, as for :func:`railss.ride.comfort_index.comfort`.
 
     Returns
     -------
@@ -139,6 +144,10 @@ def simulate(
     speed_kmh = check_speed(speed_kmh)
     model = check_model(model)
     standard = check_standard(standard)
+    if controller is not None:
+        controller = controller_at(controller, speed_kmh, actuator)
+    elif actuator is not None:
+        raise InputError("actuator", actuator, "needs a controller (the passive vehicle has none)")
     track = run_track(track)  # refused before any work
     measured = track if isinstance(track, MeasuredTrack) else None
     duration = check_positive("duration", duration, "s")
