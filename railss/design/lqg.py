@@ -20,8 +20,8 @@ The controller, ``x̂' = (A - B_u K_x - L C_y + L D_yu K_x) x̂ + L y``,
 states become about 30 for the same N_MV to four digits).  It is judged exactly by
 :func:`railss.comfort` with ``controller=``; :func:`design_comfort` gives the
 value the design plant itself predicts (with the Padé error), and
-``force_rms_target`` tunes ρ by bisection so that the exact r.m.s. force of
-the busier actuator meets a budget.
+``force_rms_target`` tunes ρ (:mod:`railss.design.target`) so that the exact
+r.m.s. force of the busier actuator meets a budget.
 """
 
 from __future__ import annotations
@@ -36,11 +36,13 @@ import scipy.linalg
 if TYPE_CHECKING:
     import control as ct
 
+from ..active.actuator import as_actuator
 from ..errors import InputError
 from ..ride.comfort_index import n_mv
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .pade import design_plant_matrices
+from .target import Regulator, solve_force_target
 
 __all__ = [
     "DEFAULT_MEASURED",
@@ -56,6 +58,10 @@ DEFAULT_MEASURED = ("v_pivot1", "v_pivot2", "acc_front", "acc_centre", "acc_rear
 DEFAULT_NOISE = {"w": 1e-4, "v": 1e-3, "acc": 1e-2, "d": 1e-4}
 """Sensor noise σ per unit white noise by kind of signal: displacement (m), velocity (m/s),
 acceleration (m/s²), secondary deflection (m)."""
+
+
+_INPUT_NOISE = 0.0
+"""Process noise on each force command, N per unit white noise, with actuator dynamics."""
 
 
 def _noise(measured: tuple[str, ...], sensor_noise) -> np.ndarray:
@@ -106,10 +112,15 @@ def _regulator(P, z) -> np.ndarray:
     return np.asarray(K)
 
 
-def _estimator(P, y, sigma) -> np.ndarray:
+def _estimator(P, y, sigma, input_noise: float = 0.0) -> np.ndarray:
     import control as ct
 
-    L, _, _ = ct.lqe(P.A, P.B[:, :1], P.C[y], np.eye(1), np.diag(sigma**2), method="scipy")
+    # with actuator dynamics a small process noise on the commands (N per unit white
+    # noise) lets the filter move the actuator states' poles too: without it they stay
+    # where the actuator's own are, twice in the closed loop, nearly defective
+    G = P.B if input_noise else P.B[:, :1]
+    Qn = np.diag([1.0, *([input_noise**2] * (G.shape[1] - 1))])
+    L, _, _ = ct.lqe(P.A, G, P.C[y], Qn, np.diag(sigma**2), method="scipy")
     return np.asarray(L)
 
 
@@ -119,7 +130,7 @@ def _factor(W: np.ndarray) -> np.ndarray:
     return V * np.sqrt(np.clip(w, 0.0, None))
 
 
-def _truncate(A, B, C, hsv_tol):
+def _truncate(A, B, C, hsv_tol, order=None):
     """Square-root balanced truncation of a stable (A, B, C)."""
     Lc = _factor(scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T))
     Lo = _factor(scipy.linalg.solve_continuous_lyapunov(A.T, -C.T @ C))
@@ -127,12 +138,16 @@ def _truncate(A, B, C, hsv_tol):
     if hsv[0] == 0:
         return A[:0, :0], B[:0], C[:, :0]
     r = int(np.sum(hsv > max(hsv_tol, 1e-14) * hsv[0]))
+    if order is not None:  # a fixed order (the ρ search: the force then varies smoothly)
+        r = int(min(order, np.sum(hsv > 1e-14 * hsv[0])))
     S = np.diag(hsv[:r] ** -0.5)
     T, Ti = Lc @ Vt[:r].T @ S, S @ U[:, :r].T @ Lo.T
     return Ti @ A @ T, Ti @ B, C @ T
 
 
-def balanced_truncation(controller: ct.StateSpace, *, hsv_tol: float = 1e-5) -> ct.StateSpace:
+def balanced_truncation(
+    controller: ct.StateSpace, *, hsv_tol: float = 1e-5, order: int | None = None
+) -> ct.StateSpace:
     """A controller with its weak states removed (square-root balanced truncation).
 
     The controller is split into its stable and unstable parts (an ordered
@@ -149,6 +164,8 @@ def balanced_truncation(controller: ct.StateSpace, *, hsv_tol: float = 1e-5) -> 
     hsv_tol : float
         Relative threshold of the Hankel singular values, 0 <= hsv_tol < 1
         (0 keeps the minimal part).
+    order : int, optional
+        Keep this many stable states instead (at most the minimal part's).
 
     Returns
     -------
@@ -176,7 +193,7 @@ def balanced_truncation(controller: ct.StateSpace, *, hsv_tol: float = 1e-5) -> 
     Bt[:k] -= X @ Bt[k:]
     Ct = C @ Z
     Ct[:, k:] += Ct[:, :k] @ X
-    As, Bs, Cs = _truncate(T[:k, :k], Bt[:k], Ct[:, :k], hsv_tol)
+    As, Bs, Cs = _truncate(T[:k, :k], Bt[:k], Ct[:, :k], hsv_tol, order)
     r = As.shape[0]
     Ar = scipy.linalg.block_diag(As, T[k:, k:])
     Br, Cr = np.vstack([Bs, Bt[k:]]), np.hstack([Cs, Ct[:, k:]])
@@ -186,7 +203,7 @@ def balanced_truncation(controller: ct.StateSpace, *, hsv_tol: float = 1e-5) -> 
     )  # fmt: skip
 
 
-def _controller(P, y, K, L, measured, hsv_tol):
+def _controller(P, y, K, L, measured, hsv_tol, order=None):
     import control as ct
 
     Bu, Cy, Dyu = P.B[:, 1:], P.C[y], P.D[y][:, 1:]
@@ -195,7 +212,7 @@ def _controller(P, y, K, L, measured, hsv_tol):
         Ak, L, -K, np.zeros((K.shape[0], len(y))), inputs=list(measured),
         outputs=list(P.inputs[1:]), states=[f"xhat_{s}" for s in P.states], name="lqg", dt=0,
     )  # fmt: skip
-    return full if hsv_tol is None else balanced_truncation(full, hsv_tol=hsv_tol)
+    return full if hsv_tol is None else balanced_truncation(full, hsv_tol=hsv_tol, order=order)
 
 
 def lqg_design(
@@ -214,6 +231,8 @@ def lqg_design(
     track="poor",
     n_bending: int = 2,
     hsv_tol: float | None = 1e-5,
+    actuator=None,
+    rho0: float | None = None,
 ) -> ct.StateSpace:
     """An LQG controller of the active suspension, designed on the Padé design plant.
 
@@ -228,10 +247,11 @@ def lqg_design(
         ρ of the force terms ``z_F = ρ F``, (m/s²)/N.  Give this or
         ``force_rms_target``.
     force_rms_target : float, optional
-        The r.m.s. force budget per actuator, N: ρ is found by bisection (on
-        a log scale) so that the larger exact r.m.s. force among the actuators
-        (:func:`railss.comfort` with ``controller=``, at ``speed_kmh`` on
-        ``track``) equals it to 0.1 %.
+        The r.m.s. force budget per actuator, N: ρ is found by a safeguarded
+        secant on log ρ (:func:`railss.design.target.solve_force_target`, the
+        regulator warm-started by Newton-Kleinman) so that the larger exact
+        r.m.s. force among the actuators (:func:`railss.comfort` with
+        ``controller=``, at ``speed_kmh`` on ``track``) is within 1 % below it.
     measured : sequence of str
         The measured signals, names of :func:`railss.active.plant.plant`, at the
         points ``at`` and ``x``.
@@ -254,6 +274,14 @@ def lqg_design(
     hsv_tol : float or None
         Reduce the controller by :func:`balanced_truncation` with this
         threshold; ``None`` keeps the full order.
+    actuator : None, float, Actuator or LTI system, optional
+        Actuator dynamics (:mod:`railss.active.actuator`): designed for (the
+        design plant's force inputs become commands) and judged with (the
+        force budget is that of the actual forces).  The controller outputs
+        the commands.
+    rho0 : float, optional
+        First guess of ρ for ``force_rms_target`` (a warm start, such as the
+        ρ of a neighbouring design speed).
 
     Returns
     -------
@@ -279,59 +307,60 @@ def lqg_design(
         isinstance(target, bool) or not isinstance(target, Real) or not 0 < target < math.inf
     ):
         raise InputError("force_rms_target", target, "must be a finite number > 0, N")
+    K, _, _ = _design(
+        vehicle, speed_kmh, model, force_weight, target, measured, sensor_noise, at, x,
+        actuators_x, pade_order, track, n_bending, hsv_tol, as_actuator(actuator), rho0,
+    )  # fmt: skip
+    return K
+
+
+def _design(
+    vehicle, speed_kmh, model, force_weight, target, measured, sensor_noise, at, x,
+    actuators_x, pade_order, track, n_bending, hsv_tol, actuator, rho0=None,
+):  # fmt: skip
+    """One LQG design: (controller, log ρ, designs made); the estimator once, ρ by a secant."""
     if x is None:
         x = (0.0, vehicle.L)
     measured = tuple([measured] if isinstance(measured, str) else measured)
     sigma = _noise(measured, sensor_noise)
-    args = (vehicle, speed_kmh, model, at, x, actuators_x, pade_order, track, n_bending)
-    # Table 1 at 250 km/h: about 1.5 kN at rho = 1e-4, the force roughly as rho^-0.8
-    rho = 1e-4 * (1500.0 / target) ** 1.25 if force_weight is None else force_weight
-    P = _plant(*args, rho)
+    P = design_plant_matrices(
+        vehicle, speed_kmh, model, at=at, x=x, pade_order=pade_order, track=track,
+        actuators_x=actuators_x, force_weight=1.0, n_bending=n_bending, actuator=actuator,
+    )  # fmt: skip
     z, y = _split(P, measured)
-    L = _estimator(P, y, sigma)  # independent of rho
-    if force_rms_target is None:
-        return _controller(P, y, _regulator(P, z), L, measured, hsv_tol)
+    L = _estimator(P, y, sigma, 0.0 if actuator is None else _INPUT_NOISE)  # independent of rho
+    acc = [i for i in z if P.outputs[i].startswith("z_acc_")]
+    reg = Regulator(P.A, P.B[:, 1:], P.C[acc], P.D[acc][:, 1:])
+    if target is None:
+        K = _controller(P, y, reg.gain(force_weight), L, measured, hsv_tol)
+        return K, math.log(force_weight), 1
 
-    def design(log_rho):
-        P = _plant(*args, math.exp(log_rho))
-        K = _controller(P, y, _regulator(P, z), L, measured, hsv_tol)
-        return K, _force_rms(K, vehicle, speed_kmh, model, track).max()
+    def design(log_rho, tol=None, order=None):
+        K = _controller(P, y, reg.gain(math.exp(log_rho)), L, measured, tol, order)
+        try:
+            return K, _force_rms(K, vehicle, speed_kmh, model, track, actuator).max()
+        except InputError as exc:  # unstable with the exact delays: too little force weight
+            if exc.name != "controller":
+                raise
+            return K, math.inf
 
-    # the force falls as rho grows, nearly as a power: bracket the target, then
-    # false position on (log rho, log force), Illinois variant
-    step = math.log(4.0)
-    a = math.log(rho)
-    K, f = design(a)
-    ga = math.log(f / target)
-    b, gb = a, ga
-    while ga * gb > 0:
-        if abs(b - a) > 40:
-            raise InputError("force_rms_target", target, "cannot be reached by this design")
-        a, ga = b, gb
-        b = b + step if gb > 0 else b - step
-        K, f = design(b)
-        gb = math.log(f / target)
-    side = 0
-    for _ in range(60):
-        if abs(gb) <= 1e-3:
-            return K
-        c = b - gb * (b - a) / (gb - ga)
-        K, f = design(c)
-        gc = math.log(f / target)
-        if gc * gb < 0:
-            a, ga = b, gb
-            side = 0
-        else:
-            ga = ga / 2 if side == 1 else ga  # Illinois: halve the stale end
-            side = 1
-        b, gb = c, gc
-    return K  # pragma: no cover - the bisection converges well before
+    # Table 1 at 250 km/h: about 1.5 kN at rho = 1e-4, the force roughly as rho^-0.8
+    rho = 1e-4 * (1500.0 / target) ** 1.25 if rho0 is None else rho0
+    # the reduced controller at the first design's order throughout the search
+    order = []
+
+    def reduced(log_rho):
+        K, f = design(log_rho, hsv_tol, *order[:1])
+        order.append(K.nstates)
+        return K, f
+
+    return solve_force_target(reduced if hsv_tol is not None else design, target, math.log(rho))
 
 
-def _force_rms(K, vehicle, speed_kmh, model, track) -> np.ndarray:
+def _force_rms(K, vehicle, speed_kmh, model, track, actuator=None) -> np.ndarray:
     from ..ride.comfort_index import comfort
 
-    result = comfort(vehicle, speed_kmh, models=model, track=track, controller=K)
+    result = comfort(vehicle, speed_kmh, models=model, track=track, controller=K, actuator=actuator)
     return np.array([row.force_rms_N for row in result.actuators])
 
 

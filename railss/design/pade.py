@@ -260,6 +260,7 @@ def design_plant_matrices(
     standard: str = "en12299",
     sensor_noise=None,
     full_state: bool = False,
+    actuator=None,
 ) -> PlantMatrices:
     """The design plant of :func:`design_plant` as arrays (the numeric core).
 
@@ -296,6 +297,10 @@ def design_plant_matrices(
     full_state : bool
         Output the states first (``C = I``, ``D = 0``), as
         :func:`control.create_statefbk_iosystem` needs for full-state feedback.
+    actuator : None, float, Actuator or LTI system, optional
+        Actuator dynamics (:mod:`railss.active.actuator`): the force inputs
+        become commands through the actuator states, and ``z_F = ρ u``
+        weighs the command.
 
     Returns
     -------
@@ -304,7 +309,10 @@ def design_plant_matrices(
     vehicle = as_vehicle(vehicle)
     V = check_speed(speed_kmh) / 3.6
     order = _check_order(pade_order, "pade_order")
-    pl = plant_matrices(vehicle, model, at=at, x=x, actuators_x=actuators_x, n_bending=n_bending)
+    pl = plant_matrices(
+        vehicle, model, at=at, x=x, actuators_x=actuators_x, n_bending=n_bending,
+        actuator=actuator,
+    )  # fmt: skip
     forces = pl.inputs[8:]
     rho = _weights("force_weight", force_weight, forces, "(m/s²)/N")
     points = [point_signal(p[0]) for p in carbody_points(vehicle, at, x)]
@@ -385,6 +393,7 @@ def design_plant(
     standard: str = "en12299",
     sensor_noise=None,
     full_state: bool = False,
+    actuator=None,
 ) -> ct.StateSpace:
     """A plant for controller synthesis: track noise, Padé delays, vehicle, Wa·Wb.
 
@@ -429,6 +438,8 @@ def design_plant(
     full_state : bool
         Output the states first (``C = I``, ``D = 0``), as
         :func:`control.create_statefbk_iosystem` needs for full-state feedback.
+    actuator : None, float, Actuator or LTI system, optional
+        Actuator dynamics (:func:`design_plant_matrices`).
 
     Returns
     -------
@@ -445,4 +456,5 @@ def design_plant(
         vehicle, speed_kmh, model, at=at, x=x, pade_order=pade_order, track=track,
         actuators_x=actuators_x, force_weight=force_weight, n_bending=n_bending,
         standard=standard, sensor_noise=sensor_noise, full_state=full_state,
+        actuator=actuator,
     ).statespace()  # fmt: skip

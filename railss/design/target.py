@@ -1,0 +1,159 @@
+r"""The force weight ρ of an LQG design for a force budget: Newton-Kleinman and a secant on log ρ.
+
+Only the regulator depends on ρ.  With the design plant built once at
+``ρ = 1`` (:func:`railss.design.pade.design_plant_matrices`), the weights of the
+regulator's cost ``∫ xᵀQx + 2xᵀNu + uᵀR(ρ)u`` are ``Q = C_zᵀC_z``,
+``N = C_zᵀD_z`` (the weighted accelerations) and ``R(ρ) = D_zᵀD_z + ρ²I``.
+The Riccati equation of each new ρ is solved by Newton-Kleinman from the
+gain of the previous ρ (stabilising whatever ρ: it is an LQR gain of the same
+plant): each step is one Lyapunov solve,
+
+.. math::  (A - BK_i)^T P + P (A - BK_i) + Q - N K_i - K_i^T N^T + K_i^T R K_i = 0,
+           \qquad K_{i+1} = R^{-1}(B^T P + N^T),
+
+and converges quadratically.  The exact r.m.s. force of the busier actuator
+(:func:`railss.comfort` with ``controller=``, axle delays exact) falls with ρ
+nearly as a power, so a secant on ``(log ρ, log F)``, safeguarded by the
+bracket it builds, meets the budget in a few designs; the estimator does not
+depend on ρ and is designed once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import InputError
+
+__all__ = ["Regulator", "solve_force_target"]
+
+
+class Regulator:
+    """LQR gains of one design plant for any force weight ρ, warm-started.
+
+    Parameters
+    ----------
+    A, Bu : ndarray
+        The design plant's dynamics and force (command) inputs.
+    Cz, Dz : ndarray
+        The weighted-acceleration rows of its performance output.
+    """
+
+    def __init__(self, A, Bu, Cz, Dz) -> None:
+        self.A, self.B = A, Bu
+        self.Q = Cz.T @ Cz
+        self.N = Cz.T @ Dz
+        self.R0 = Dz.T @ Dz
+        self.K: np.ndarray | None = None
+        self.n_lyap = 0
+
+    def gain(self, rho: float, *, tol: float = 1e-9, max_steps: int = 20) -> np.ndarray:
+        """The LQR gain ``K`` of ``u = -K x`` at this ρ.
+
+        Parameters
+        ----------
+        rho : float
+            Force weight, (m/s²)/N.
+        tol : float
+            Relative change of K at which Newton-Kleinman stops.
+        max_steps : int
+            Newton steps before falling back to the direct Riccati solver.
+
+        Returns
+        -------
+        ndarray
+        """
+        R = self.R0 + rho**2 * np.eye(self.B.shape[1])
+        if self.K is None:
+            P = scipy.linalg.solve_continuous_are(self.A, self.B, self.Q, R, s=self.N)
+            self.K = np.linalg.solve(R, self.B.T @ P + self.N.T)
+            return self.K
+        K, last = self.K, math.inf
+        for _ in range(max_steps):
+            Acl = self.A - self.B @ K
+            W = self.Q - self.N @ K - K.T @ self.N.T + K.T @ R @ K
+            P = scipy.linalg.solve_continuous_lyapunov(Acl.T, -0.5 * (W + W.T))
+            self.n_lyap += 1
+            K_new = np.linalg.solve(R, self.B.T @ P + self.N.T)
+            step = np.linalg.norm(K_new - K) / max(np.linalg.norm(K_new), 1e-300)
+            K = K_new
+            if step < tol or (step < 1e-7 and step >= last):  # converged to rounding
+                break
+            last = step
+        else:  # pragma: no cover - Newton-Kleinman converges in a handful of steps
+            P = scipy.linalg.solve_continuous_are(self.A, self.B, self.Q, R, s=self.N)
+            K = np.linalg.solve(R, self.B.T @ P + self.N.T)
+        self.K = K
+        return K
+
+
+def solve_force_target(design, target: float, log_rho: float, *, rtol: float = 1e-2):
+    """The design whose busier actuator uses ``target`` r.m.s., by a safeguarded secant.
+
+    Parameters
+    ----------
+    design : callable
+        ``design(log_rho) -> (controller, force)``: the controller at ρ and
+        the exact r.m.s. force of its busier actuator, N (``inf`` when the
+        exact closed loop is unstable: ρ too small for the true delays).
+    target : float
+        The budget, N.
+    log_rho : float
+        The first guess of log ρ.
+    rtol : float
+        Relative tolerance on the force, one-sided: the design is accepted
+        with ``(1 - rtol) target <= force <= target`` (the secant aims at the
+        middle of that band).
+
+    Returns
+    -------
+    controller
+        The last design.
+    log_rho : float
+        Its log ρ (a warm start for the next speed).
+    n_designs : int
+        Designs made.
+
+    Raises
+    ------
+    InputError
+        Named ``force_rms_target`` when no ρ within 40 e-folds meets it.
+    """
+    aim = target * (1 - rtol / 2)
+    tol = -math.log1p(-rtol / 2)
+    lo = hi = None  # (log rho, g): the largest log rho with too much force, the least with less
+    x, slope, start, n = log_rho, 0.8, log_rho, 0  # force ~ rho^-0.8 at first
+    prev = best = None
+    while True:
+        K, f = design(x)
+        n += 1
+        g = math.log(f / aim) if math.isfinite(f) else math.inf  # inf: unstable, rho too small
+        if abs(g) <= tol:
+            return K, x, n
+        if f <= target and (best is None or f > best[1]):
+            best = (K, f, x)
+        if n >= 20 and best is not None and best[1] >= 0.95 * target:
+            return best[0], best[2], n  # the force is not smooth here (near instability)
+        if g > 0:
+            lo = (x, g) if lo is None or x > lo[0] else lo
+        else:
+            hi = (x, g) if hi is None or x < hi[0] else hi
+        if not math.isfinite(g):
+            x_new = 0.5 * (lo[0] + hi[0]) if hi is not None else x + 2.0
+        else:
+            x_new = x + max(-4.0, min(4.0, g / slope))
+            if (
+                lo is not None
+                and hi is not None
+                and not min(lo[0], hi[0]) < x_new < max(lo[0], hi[0])
+            ):
+                x_new = 0.5 * (lo[0] + hi[0])
+        if abs(x_new - start) > 40 or n >= 60:
+            raise InputError("force_rms_target", target, "cannot be reached by this design")
+        finite = prev is not None and math.isfinite(g) and math.isfinite(prev[1])
+        if finite and prev[1] != g and prev[0] != x:
+            slope = min(max((prev[1] - g) / (x - prev[0]), 0.05), 5.0)
+        prev = (x, g)
+        x = x_new
