@@ -62,6 +62,7 @@ STAGES = [
         "studies.rows",
         "studies.result",
         "studies.chunks",
+        "studies.robust",
         "studies.sweep",
         "studies.figures",
     ),

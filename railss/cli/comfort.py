@@ -23,7 +23,12 @@ from .common import (
     track_argument,
     vehicle_from,
 )
-from .controller import add_controller_options, controller_argument
+from .controller import (
+    ACTUATOR_OPTIONS,
+    actuator_argument,
+    add_controller_options,
+    controller_argument,
+)
 
 HELP = (
     "comfort index N_MV (and Wz, ISO 2631 a_w, VDV) at points of the carbody, per speed and model"
@@ -126,8 +131,8 @@ def run(args: argparse.Namespace) -> int:
     options = dict(_OPTIONS)
     extra = {}
     if K is not None:
-        options["controller"] = option
-        extra["controller"] = K
+        options.update(controller=option, **ACTUATOR_OPTIONS)
+        extra.update(controller=K, actuator=actuator_argument(args))
     with option_names(options):
         result = comfort(
             vehicle,

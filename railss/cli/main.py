@@ -35,6 +35,7 @@ COMMANDS = (
     "simulate",
     "track",
     "optimize",
+    "design",
 )
 """Command modules in :mod:`railss.cli`; each has ``HELP``, ``add_arguments`` and ``run``."""
 

@@ -23,7 +23,12 @@ from .common import (
     track_argument,
     vehicle_from,
 )
-from .controller import add_controller_options, controller_argument
+from .controller import (
+    ACTUATOR_OPTIONS,
+    actuator_argument,
+    add_controller_options,
+    controller_argument,
+)
 
 _OPTION = {
     "duration": "--duration",
@@ -189,11 +194,12 @@ def run(args: argparse.Namespace) -> int:
     if args.save is not None:
         check_series_path(args.save)
     K, option = controller_argument(args, vehicle)
-    options = _OPTION if K is None else {**_OPTION, "controller": option}
+    options = _OPTION if K is None else {**_OPTION, "controller": option, **ACTUATOR_OPTIONS}
     with option_names(options):
         result = simulate(
             vehicle, speed, model=args.model, duration=duration, seed=seed, at=at, x=xs,
             track=track, sample_rate=sample_rate, controller=K,
+            actuator=None if K is None else actuator_argument(args),
         )  # fmt: skip
     if args.plot is not None:
         _save_plot(result, args.plot)

@@ -39,6 +39,7 @@ from .common import (
     track_argument,
     vehicle_from,
 )
+from .controller import ACTUATOR_OPTIONS, actuator_argument, add_actuator_option
 
 HELP = (
     "sweep parameters, speed or track A over a grid: N_MV (and Wz, ISO 2631 a_w, VDV), "
@@ -143,8 +144,37 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="save a figure (.png, .pdf, .svg): N_MV against the first swept axis, or against "
         "the actuator force when skyhook is swept",
     )
+    robust = parser.add_argument_group("robustness (a fixed controller over the vehicle axes)")
+    robust.add_argument(
+        "--controller",
+        metavar="FILE",
+        help="judge this controller or schedule file over the axes: N_MV, force, least "
+        "damping ratio and status per case (axis load: a factor on m_c and J_c)",
+    )
+    add_actuator_option(robust)
     add_engine_options(parser)
     add_vehicle_options(parser)
+
+
+def _run_robust(args, axes, speeds, at, xs, A, vehicle) -> int:
+    """``--controller FILE``: the rows of :func:`railss.studies.robust.robust_sweep`."""
+    from ..active.schedule import read_controller
+
+    K = read_controller(args.controller, vehicle=vehicle, option="--controller")
+    with option_names({**_OPTION, **ACTUATOR_OPTIONS}):
+        result = sweep(
+            axes, vehicle, speeds_kmh=speeds, models=args.model, at=at, x=xs, track=A,
+            n_profile=args.profile_points or 265, controller=K,
+            actuator=actuator_argument(args),
+        )  # fmt: skip
+    if args.csv is not None:
+        with output_errors("--csv", args.csv):
+            write_atomic(args.csv, result.to_pandas().to_csv(index=False))
+    if args.json:
+        emit_json(result.to_dict())
+    else:
+        print(result.table())
+    return 0
 
 
 def _axes(args: argparse.Namespace) -> list[tuple[str, tuple[float, ...]]]:
@@ -244,6 +274,10 @@ def run(args: argparse.Namespace) -> int:
         from ..io.figure import check_figure_path
 
         check_figure_path(args.plot, "--plot")
+    if args.controller is not None:
+        return _run_robust(args, axes, speeds, at, xs, A, vehicle_from(args))
+    if args.actuator_bandwidth is not None:
+        raise InputError("--actuator-bandwidth", args.actuator_bandwidth, "needs --controller")
     engine = engine_from(args, progress=(not args.json) and sys.stderr.isatty())
     vehicle = vehicle_from(args)
     with option_names(_OPTION):

@@ -5,7 +5,15 @@
 
 import importlib
 
-_EXPORTS = {"lqg_design": "lqg", "design_plant": "pade", "optimize": "optimize", "tune": "tune"}
+_EXPORTS = {
+    "lqg_design": "lqg",
+    "design_plant": "pade",
+    "optimize": "optimize",
+    "tune": "tune",
+    "scheduled_lqg": "schedule",
+    "skyhook_for_force": "schedule",
+    "ScheduledController": ".active.schedule",  # railss.active.schedule (an earlier stage)
+}
 
 __all__ = sorted(_EXPORTS)
 

@@ -43,6 +43,7 @@ from ..vehicle.params import Vehicle
 from .cases import ALIASES, CaseTable, grid_axes
 from .chunks import BATCH, DEFAULT_PROFILE_POINTS, Study, _pair, _run_chunk
 from .result import SweepResult
+from .robust import robust_sweep
 
 __all__ = ["sweep"]
 
@@ -63,6 +64,8 @@ def sweep(
     index: str | Iterable[str] = "nmv",
     duration: float | None = None,
     engine: Engine | None = None,
+    controller=None,
+    actuator=None,
 ) -> SweepResult:
     """Evaluate N_MV (eq. 29), and any other comfort index, over a grid of cases.
 
@@ -102,11 +105,26 @@ def sweep(
         serially, on an executor or on Dask, with or without a progress bar);
         by default serially in this process, without a progress bar.
 
+    controller : LTI system or ScheduledController, optional
+        Judge this controller (or schedule) over the vehicle axes instead:
+        :func:`railss.studies.robust.robust_sweep` (a row per case, speed and
+        model with N_MV, the force, the least damping ratio and a status; an
+        unstable case is a row, not an exception).
+    actuator : None, float, Actuator or LTI system, optional
+        Actuator dynamics, with ``controller``.
+
     Returns
     -------
     SweepResult
-        Identical, in value and order, whatever the execution engine.
+        Identical, in value and order, whatever the execution engine; a
+        :class:`railss.studies.robust.RobustResult` with ``controller``.
     """
+    if controller is not None:
+        return robust_sweep(
+            axes, vehicle, controller=controller, speeds_kmh=250.0 if speeds_kmh is None else
+            speeds_kmh, models=models, at=at, x=x, track=track, method=method,
+            n_profile=n_profile or 265, actuator=actuator,
+        )  # fmt: skip
     study = Study(
         vehicle=vehicle,
         models=models,
