@@ -346,7 +346,7 @@ def test_lqg_beats_the_skyhook_of_the_same_force_at_the_worst_point():
     # N_MV falls steadily with C (docs/active.rst), so the skyhook at the budget is the best one
     C = brentq(lambda c: busiest(skyhook(c)) - budget, 1.0, 2e6, rtol=1e-8)
     K = lqg_design(speed_kmh=speed, force_rms_target=budget)
-    assert busiest(K) == pytest.approx(budget, rel=1e-3)  # the tuned force weight meets it
+    assert 0.99 * budget <= busiest(K) <= budget  # the tuned force weight meets it from below
     N_sky = railss.comfort_profile(speed_kmh=speed, controller=skyhook(C)).N_max
     N_lqg = railss.comfort_profile(speed_kmh=speed, controller=K).N_max
     N_passive = railss.comfort_profile(speed_kmh=speed).N_max

@@ -307,6 +307,9 @@ def lqg_design(
         isinstance(target, bool) or not isinstance(target, Real) or not 0 < target < math.inf
     ):
         raise InputError("force_rms_target", target, "must be a finite number > 0, N")
+    w = force_weight
+    if w is not None and (isinstance(w, bool) or not isinstance(w, Real) or not 0 < w < math.inf):
+        raise InputError("force_weight", w, "must be a finite number > 0, (m/s²)/N")
     K, _, _ = _design(
         vehicle, speed_kmh, model, force_weight, target, measured, sensor_noise, at, x,
         actuators_x, pade_order, track, n_bending, hsv_tol, as_actuator(actuator), rho0,

@@ -49,7 +49,7 @@ class Regulator:
         self.K: np.ndarray | None = None
         self.n_lyap = 0
 
-    def gain(self, rho: float, *, tol: float = 1e-9, max_steps: int = 20) -> np.ndarray:
+    def gain(self, rho: float, *, tol: float = 1e-7, max_steps: int = 20) -> np.ndarray:
         """The LQR gain ``K`` of ``u = -K x`` at this ρ.
 
         Parameters
@@ -126,6 +126,7 @@ def solve_force_target(design, target: float, log_rho: float, *, rtol: float = 1
     lo = hi = None  # (log rho, g): the largest log rho with too much force, the least with less
     x, slope, start, n = log_rho, 0.8, log_rho, 0  # force ~ rho^-0.8 at first
     prev = best = None
+    history: list = []
     while True:
         K, f = design(x)
         n += 1
@@ -144,6 +145,14 @@ def solve_force_target(design, target: float, log_rho: float, *, rtol: float = 1
             x_new = 0.5 * (lo[0] + hi[0]) if hi is not None else x + 2.0
         else:
             x_new = x + max(-4.0, min(4.0, g / slope))
+            pts = [p for p in history[-2:] if math.isfinite(p[1])] + [(x, g)]
+            if len(pts) == 3 and len({p[1] for p in pts}) == 3:  # inverse quadratic
+                (x0, g0), (x1, g1), (x2, g2) = pts
+                x_new = (x0 * g1 * g2 / ((g0 - g1) * (g0 - g2))
+                         + x1 * g0 * g2 / ((g1 - g0) * (g1 - g2))
+                         + x2 * g0 * g1 / ((g2 - g0) * (g2 - g1)))  # fmt: skip
+                if not abs(x_new - x) <= 2 * abs(g / slope) + 1e-12:
+                    x_new = x + max(-4.0, min(4.0, g / slope))
             if (
                 lo is not None
                 and hi is not None
@@ -156,4 +165,5 @@ def solve_force_target(design, target: float, log_rho: float, *, rtol: float = 1
         if finite and prev[1] != g and prev[0] != x:
             slope = min(max((prev[1] - g) / (x - prev[0]), 0.05), 5.0)
         prev = (x, g)
+        history.append(prev)
         x = x_new
