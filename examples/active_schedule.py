@@ -65,7 +65,7 @@ def evaluation_speeds(design):
 
 def main(out_dir: Path, full: bool) -> None:
     design = FULL if full else SHORT
-    S = scheduled_lqg(None, design, force_rms_target=BUDGET)
+    S = scheduled_lqg(None, design, force_rms_target=BUDGET, structure="best")
     lines = ["speed_kmh,kind,N_max_passive,N_max_skyhook,C_skyhook,N_max_lqg,F_max_lqg_N"]
     print(f"Table 1, poor track, {BUDGET:g} N r.m.s. budget; max of N_MV along the carbody")
     print(f"{'speed':>6} {'':1} {'passive':>8} {'skyhook':>8} {'ratio':>6} "
@@ -77,13 +77,13 @@ def main(out_dir: Path, full: bool) -> None:
         sky = railss.comfort_profile(None, v, controller=skyhook(C)).N_max
         lqg = railss.comfort_profile(None, v, controller=S).N_max
         F = max(a.force_rms_N for a in railss.comfort(None, v, controller=S).actuators)
-        kind = "D" if v in design else ""
+        kind = ("S" if S.at(v).nstates == 0 else "L") if v in design else ""
         ratios.append(lqg / passive)
         print(f"{v:6.1f} {kind:1} {passive:8.3f} {sky:8.3f} {sky / passive:6.3f} "
               f"{lqg:7.3f} {lqg / passive:6.3f} {F:9.0f}")  # fmt: skip
         lines.append(f"{v},{kind or 'between'},{passive},{sky},{C},{lqg},{F}")
     print(f"largest ratio {max(ratios):.3f}, median {np.median(ratios):.3f} "
-          "(targets 0.8 and 0.5; D: a design speed)")  # fmt: skip
+          "(targets 0.8 and 0.5; L, S: a design speed, LQG or skyhook)")  # fmt: skip
     if full:
         nominal = railss.Vehicle()
         print("robustness at 250 km/h, the nominal schedule:")

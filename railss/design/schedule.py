@@ -51,6 +51,7 @@ def scheduled_lqg(
     track="poor",
     n_bending: int = 2,
     hsv_tol: float | None = 1e-5,
+    structure: str = "lqg",
     progress: Callable[[int, float], None] | None = None,
 ) -> ScheduledController:
     """One LQG controller per design speed at a force budget, as a schedule.
@@ -70,6 +71,15 @@ def scheduled_lqg(
     rule, outside
         The schedule's rule between design speeds and outside them
         (:class:`railss.active.schedule.ScheduledController`).
+    structure : {'lqg', 'best'}
+        ``lqg``: an LQG design at every speed.  ``best``: at each design
+        speed the better, by the exact maximum of N_MV along the carbody, of
+        the LQG design and the plain skyhook at the same budget
+        (:func:`skyhook_for_force`).  At low speed the axle delays are long
+        (2(a_c + a_b)/V = 1.3 s at 60 km/h), an order-8 Padé approximant
+        holds only up to about ``ω d = 12`` (1.5 Hz there), and the LQG's
+        estimator is wrong over most of the comfort band: the skyhook,
+        which needs no model of the track, is then the better controller.
     progress : callable, optional
         Called as ``progress(i, speed_kmh)`` after each design.
 
@@ -87,6 +97,8 @@ def scheduled_lqg(
     speeds = sorted(as_speeds(speeds_kmh))
     if len(set(speeds)) != len(speeds):
         raise InputError("speeds_kmh", speeds, "must not repeat a design speed")
+    if structure not in ("lqg", "best"):
+        raise InputError("structure", structure, "must be lqg or best")
     act = as_actuator(actuator)
     controllers, rho = [], None
     for i, v in enumerate(speeds):
@@ -95,10 +107,26 @@ def scheduled_lqg(
             pade_order, track, n_bending, hsv_tol, act, rho,
         )  # fmt: skip
         rho = math.exp(log_rho)  # the warm start of the next speed
+        if structure == "best":
+            sky = skyhook(skyhook_for_force(vehicle, v, target, model=model, track=track,
+                                            actuator=act))  # fmt: skip
+            if _n_max(vehicle, v, sky, model, track, act) < _n_max(
+                vehicle, v, K, model, track, act
+            ):
+                K = sky
         controllers.append(K)
         if progress is not None:
             progress(i, v)
     return ScheduledController(speeds, controllers, rule, outside)
+
+
+def _n_max(vehicle, v, K, model, track, actuator) -> float:
+    from ..ride.comfort_profile import comfort_profile
+
+    prof = comfort_profile(
+        vehicle, v, model=model, track=track, controller=K, actuator=actuator
+    )  # fmt: skip
+    return prof.N_max
 
 
 def skyhook_for_force(
