@@ -214,3 +214,31 @@ def test_cli_design_skyhook_and_lqg(tmp_path, capsys):
     assert main(["design", "skyhook", "--speed", "200", "--force-rms", "-1",
                  "--out", str(missing)]) == 2  # fmt: skip
     assert not missing.exists()
+
+
+def test_force_target_solvers_meet_the_band_from_below():
+    import math
+
+    from railss.design.target import solve_force_target, solve_with_proxy
+
+    # a force falling nearly as rho^-0.8 (the LQG's), with a smooth 5 % ripple the proxy lacks
+    def force(x):
+        return 2000.0 * math.exp(-0.8 * (x + 9.0)) * (1 + 0.05 * math.sin(3 * x))
+
+    calls = []
+
+    def exact(x):
+        calls.append(x)
+        return "K", force(x)
+
+    K, x, n = solve_force_target(exact, 1500.0, -12.0)
+    assert K == "K" and n == len(calls) and 0.99 * 1500 <= force(x) <= 1500
+    calls.clear()
+    K, x, n = solve_with_proxy(exact, lambda x: math.exp(-0.8 * x), 1500.0, -12.0)
+    assert 0.99 * 1500 <= force(x) <= 1500 and n == len(calls) <= 4
+    # unstable below some rho (inf): both step up to where the force is finite
+    calls.clear()
+    K, x, n = solve_force_target(lambda x: ("K", math.inf if x < -9.2 else force(x)), 1900, -11)
+    assert 0.99 * 1900 <= force(x) <= 1900
+    with pytest.raises(InputError, match="force_rms_target"):
+        solve_force_target(lambda x: ("K", 1.0), 1500.0, -12.0)  # no rho gives the force

@@ -42,7 +42,7 @@ from ..ride.comfort_index import n_mv
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .pade import design_plant_matrices
-from .target import Regulator, solve_force_target
+from .target import Regulator, solve_force_target, solve_with_proxy
 
 __all__ = [
     "DEFAULT_MEASURED",
@@ -357,7 +357,21 @@ def _design(
         order.append(K.nstates)
         return K, f
 
-    return solve_force_target(reduced if hsv_tol is not None else design, target, math.log(rho))
+    # the force the design plant predicts for the full controller, from the
+    # innovations form of the filter: x̂' = (A - B K) x̂ + L ν, ν of intensity diag(σ²)
+    LVL = (L * sigma**2) @ L.T
+
+    def proxy(log_rho):
+        Kx = reg.gain(math.exp(log_rho))
+        X = scipy.linalg.solve_continuous_lyapunov(P.A - P.B[:, 1:] @ Kx, -LVL)
+        return float(np.sqrt(np.max(np.einsum("ij,jk,ik->i", Kx, X, Kx))))
+
+    exact = reduced if hsv_tol is not None else design
+    if actuator is None:  # the exact force is cheap: a secant on it directly
+        return solve_force_target(exact, target, math.log(rho))
+    # with actuator states the closed loop's residue form is ill conditioned and the
+    # exact force takes the Lyapunov form (about 20 times the cost): few of them
+    return solve_with_proxy(exact, proxy, target, math.log(rho))
 
 
 def _force_rms(K, vehicle, speed_kmh, model, track, actuator=None) -> np.ndarray:

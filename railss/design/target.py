@@ -27,7 +27,7 @@ import scipy.linalg
 
 from ..errors import InputError
 
-__all__ = ["Regulator", "solve_force_target"]
+__all__ = ["Regulator", "solve_force_target", "solve_with_proxy"]
 
 
 class Regulator:
@@ -167,3 +167,59 @@ def solve_force_target(design, target: float, log_rho: float, *, rtol: float = 1
         prev = (x, g)
         history.append(prev)
         x = x_new
+
+
+def solve_with_proxy(exact, proxy, target: float, log_rho: float, *, rtol: float = 1e-2,
+                     max_exact: int = 10):  # fmt: skip
+    """The budget's design with few exact evaluations: a cheap proxy of the force between them.
+
+    Each exact design (controller, reduced, and its exact force) gives the
+    ratio ``c = F_exact / F_proxy`` at its ρ; the next ρ solves
+    ``c F_proxy(ρ) = target`` by :func:`solve_force_target` on the proxy alone
+    (a Lyapunov solve of the design plant per step, no closed loop), and so on
+    until the exact force lies in the band ``[(1 - rtol) target, target]``.
+
+    Parameters
+    ----------
+    exact : callable
+        ``exact(log_rho) -> (controller, force)`` (``inf`` when unstable).
+    proxy : callable
+        ``proxy(log_rho) -> force``, smooth in ρ.
+    target : float
+        The budget, N.
+    log_rho : float
+        The first guess.
+    rtol : float
+        The band's relative width.
+    max_exact : int
+        Exact designs before giving up.
+
+    Returns
+    -------
+    controller, log_rho : as :func:`solve_force_target`
+    n_designs : int
+        Exact designs made.
+
+    Raises
+    ------
+    InputError
+        Named ``force_rms_target`` when the budget is not met.
+    """
+    aim = target * (1 - rtol / 2)
+    x, n, best = log_rho, 0, None
+    while True:
+        K, f = exact(x)
+        n += 1
+        if (1 - rtol) * target <= f <= target:
+            return K, x, n
+        if f <= target and (best is None or f > best[1]):
+            best = (K, f, x)
+        if n >= max_exact or abs(x - log_rho) > 40:
+            if best is not None and best[1] >= 0.95 * target:
+                return best[0], best[2], n
+            raise InputError("force_rms_target", target, "cannot be reached by this design")
+        if not math.isfinite(f):  # unstable with the exact delays: more force weight
+            x += 0.5
+            continue
+        c = f / proxy(x)
+        _, x, _ = solve_force_target(lambda s, c=c: (None, c * proxy(s)), aim, x, rtol=1e-3)
