@@ -131,7 +131,8 @@ def test_controller_files_round_trip(tmp_path):
     K = dynamic_controller(5)
     write_controller(K, tmp_path / "k.json")
     back = read_controller(tmp_path / "k.json")
-    assert back.input_labels == K.input_labels and back.output_labels == K.output_labels
+    assert back.input_labels == K.input_labels
+    assert back.output_labels == K.output_labels
     assert np.allclose(back(3j), K(3j), rtol=1e-14)
     S = ScheduledController([80.0, 200.0], [skyhook(1e4), K], rule="lower", outside="refuse")
     write_controller(S, tmp_path / "s.json")
@@ -208,7 +209,8 @@ def test_cli_design_skyhook_and_lqg(tmp_path, capsys):
                  "--actuator-bandwidth", "0"])  # fmt: skip
     assert code == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--actuator-bandwidth" in err
+    assert err.count("\n") == 1
+    assert "--actuator-bandwidth" in err
     assert main(["comfort", "--speed", "200", "--actuator-bandwidth", "10"]) == 2
     missing = tmp_path / "none.json"
     assert main(["design", "skyhook", "--speed", "200", "--force-rms", "-1",
@@ -232,10 +234,13 @@ def test_force_target_solvers_meet_the_band_from_below():
         return "K", force(x)
 
     K, x, n = solve_force_target(exact, 1500.0, -12.0)
-    assert K == "K" and n == len(calls) and 0.99 * 1500 <= force(x) <= 1500
+    assert K == "K"
+    assert n == len(calls)
+    assert 0.99 * 1500 <= force(x) <= 1500
     calls.clear()
     K, x, n = solve_with_proxy(exact, lambda x: math.exp(-0.8 * x), 1500.0, -12.0)
-    assert 0.99 * 1500 <= force(x) <= 1500 and n == len(calls) <= 4
+    assert 0.99 * 1500 <= force(x) <= 1500
+    assert n == len(calls) <= 4
     # unstable below some rho (inf): both step up to where the force is finite
     calls.clear()
     K, x, n = solve_force_target(lambda x: ("K", math.inf if x < -9.2 else force(x)), 1900, -11)
