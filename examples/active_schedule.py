@@ -19,16 +19,22 @@ the envelope).  ``--full`` designs the whole schedule, 14 speeds
 evaluates 60-350 km/h every 10 km/h and halfway between design speeds
 (43 speeds).  Its results (docs/active.rst quotes them):
 
-* design time 8.8 s for the 14 speeds (0.63 s per speed on a loaded 2-core
-  machine);
-* the largest N_max ratio to passive 0.730 (at 90 km/h), the median 0.379;
-  the force at most 1997 N at the design speeds and 2065 N between them
-  (3.3 % over the budget, at 160 km/h);
-* at 250 km/h: 0.352 × passive nominal; m_c and J_c 25 % heavier 0.301 ×
-  (0.363 × the nominal passive); EI 20 % lower 0.255 × (0.358 ×).
+* at each design speed the better of the LQG and the plain skyhook at the
+  budget (``structure="best"``): the skyhook at 60-100 km/h, the LQG from
+  115 km/h;
+* the largest N_max ratio to passive 0.479 (at 107.5 km/h), the median
+  0.354; the force at most 2000 N at the design speeds and 2064 N between
+  them (3.2 % over the budget, at 160 km/h); with LQG at every speed the
+  largest ratio is 0.730 (at 90 km/h), the median 0.379;
+* at 250 km/h: 0.352 × passive nominal; m_c and J_c 25 % heavier 0.301 ×;
+  EI 20 % lower 0.254 × (each against the passive vehicle of the same
+  variant).
 
-Why this spacing: one design's estimator models the axle delays and the
-track spectrum of its speed, and below 100 km/h the delays are long (2(a_c +
+Why: below about 110 km/h the axle delays are long and the LQG's estimator
+(order-8 Padé delays) is wrong over most of the comfort band, while the
+skyhook needs no model of the track.  Why this spacing: one design's
+estimator models the axle delays and the track spectrum of its speed, and
+below 100 km/h the delays are long (2(a_c +
 a_b)/V is 1.3 s at 60 km/h) and N_MV changes fast with speed, so the designs
 are 10 km/h apart there; above 130 km/h they are 25-50 km/h apart.  The
 faster design takes the halfway point (``nearest``): an estimator tuned for
