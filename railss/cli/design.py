@@ -54,6 +54,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--outside", choices=("hold", "refuse"), default="hold",
         help="outside the scheduled speeds: hold the end design or refuse",
     )  # fmt: skip
+    lqg.add_argument(
+        "--structure", choices=("lqg", "best"), default="lqg",
+        help="best: at each design speed the better of the LQG and the skyhook at the budget",
+    )  # fmt: skip
     sky = sub.add_parser("skyhook", help="the skyhook gain whose busier actuator uses the budget")
     sky.add_argument("--speed", required=True, metavar="KMH", help="the speed, km/h")
     for p in (lqg, sky):
@@ -164,6 +168,7 @@ def run(args: argparse.Namespace) -> int:
                 K = scheduled_lqg(
                     vehicle, speeds, force_rms_target=force, measured=measured,
                     actuator=actuator, rule=args.rule, outside=args.outside, progress=progress,
+                    structure=args.structure,
                 )  # fmt: skip
         finally:
             if bar is not None:
