@@ -247,3 +247,21 @@ def test_force_target_solvers_meet_the_band_from_below():
     assert 0.99 * 1900 <= force(x) <= 1900
     with pytest.raises(InputError, match="force_rms_target"):
         solve_force_target(lambda x: ("K", 1.0), 1500.0, -12.0)  # no rho gives the force
+
+
+def test_time_domain_with_a_lag_matches_python_control():
+    from test_simulate_actuators import DURATION, SEED, SPEED, python_control_loop
+
+    from railss.timedomain.run import simulate
+
+    S = ScheduledController([100.0, 200.0], [skyhook(1e4), skyhook(3e4)])
+    run = simulate(None, SPEED, duration=DURATION, seed=SEED, controller=S, actuator=8.0)
+    # the schedule gives skyhook(3e4) at 160 km/h; python-control integrates the plant
+    # with that skyhook followed by the lag, written out here as a transfer function
+    lag = ct.tf([1.0], [1 / (2 * np.pi * 8.0), 1.0])
+    K = ct.ss(ct.append(lag, lag)) * ct.ss([], [], [], skyhook(3e4).D)
+    K = ct.ss(K.A, K.B, K.C, K.D, inputs=["v_pivot1", "v_pivot2"], outputs=["F_sec1", "F_sec2"])
+    ref = python_control_loop(run, K)
+    rec = run.actuators
+    for i, name in enumerate(rec.names):
+        np.testing.assert_allclose(rec.force[:, i], ref[name], rtol=0, atol=1e-9 * rec.force_rms[i])
