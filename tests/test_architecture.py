@@ -244,8 +244,10 @@ PACKAGE_ENTRY_POINTS = {
     "ride.spectrum": {"weighted_psd", "comfort_spectrum"},
     "ride.bands": {"band_breakdown"},
     "studies.chunks": {"Study.__post_init__"},  # the sweep's argument, checked when made
+    "studies.robust": {"robust_sweep"},  # sweep(controller=K) hands its vehicle on unchecked
     "design.pade": {"pade_system", "pade_n_mv", "design_plant_matrices"},
     "design.lqg": {"lqg_design", "design_comfort"},
+    "design.schedule": {"skyhook_for_force"},
     "timedomain.run": {"simulate"},
     "report.build": {"compute_report"},
 }

@@ -104,7 +104,6 @@ def sweep(
         Where the cases run, in chunks (:class:`railss.engine.Engine`:
         serially, on an executor or on Dask, with or without a progress bar);
         by default serially in this process, without a progress bar.
-
     controller : LTI system or ScheduledController, optional
         Judge this controller (or schedule) over the vehicle axes instead:
         :func:`railss.studies.robust.robust_sweep` (a row per case, speed and
