@@ -101,7 +101,13 @@ class Actuator:
         return np.polyval(num, s) / np.polyval(den, s)
 
     def describe(self) -> str:
-        """One line: ``first-order lag, 10 Hz`` or ``LTI model, n states``."""
+        """The model in words.
+
+        Returns
+        -------
+        str
+            ``first-order lag, 10 Hz`` or ``LTI model, n states``.
+        """
         if self.bandwidth_hz is not None:
             return f"first-order lag, {self.bandwidth_hz:g} Hz"
         return f"LTI model, {self.n_states} states"

@@ -81,7 +81,17 @@ class RobustRow:
     message: str = ""
 
     def to_dict(self, labels=()) -> dict:
-        """The row as a JSON-ready dict (``N_MV_<label>`` per point)."""
+        """The row as a JSON-ready dict.
+
+        Parameters
+        ----------
+        labels : sequence of str
+            The point labels: ``N_MV_<label>`` per point.
+
+        Returns
+        -------
+        dict
+        """
         out = {"case": self.case, **self.settings, "speed_kmh": self.speed_kmh}
         out["model"] = self.model
         out.update({f"N_MV_{lab}": v for lab, v in zip(labels, self.N_MV, strict=True)})
@@ -94,14 +104,29 @@ class RobustRow:
 
 @dataclass(frozen=True)
 class RobustResult:
-    """The rows of :func:`robust_sweep`, with the point labels."""
+    """The rows of :func:`robust_sweep`, with the point labels.
+
+    Parameters
+    ----------
+    rows : tuple of RobustRow
+        Case by case (first axis outermost), then model, then speed.
+    labels : tuple of str
+        The points of ``RobustRow.N_MV``.
+    names : tuple of str
+        The swept names.
+    """
 
     rows: tuple
     labels: tuple
     names: tuple
 
     def table(self) -> str:
-        """The rows as text."""
+        """The rows as text, one line each under a header.
+
+        Returns
+        -------
+        str
+        """
         head = "".join(f"{n:>10}" for n in self.names)
         points = "".join(f"{lab:>8}" for lab in self.labels)
         lines = [
@@ -119,17 +144,39 @@ class RobustResult:
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
-        """``{"results": [row, ...]}``, JSON-ready."""
+        """The rows, JSON-ready.
+
+        Returns
+        -------
+        dict
+            ``{"results": [row, ...]}`` (:meth:`RobustRow.to_dict`).
+        """
         return {"results": [r.to_dict(self.labels) for r in self.rows]}
 
     def to_pandas(self):
-        """The rows as a pandas DataFrame."""
+        """The rows as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per :class:`RobustRow`.
+        """
         import pandas as pd
 
         return pd.DataFrame(self.to_dict()["results"])
 
     def plot(self, ax=None):
-        """N_max against the first swept name (or the speed), one line per speed or case."""
+        """N_max against the first swept name (or the speed), one line per speed or case.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Draw into these axes (new ones by default).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         from ..plots.robust import plot_robust
 
         return plot_robust(self, ax=ax)
