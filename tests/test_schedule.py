@@ -169,6 +169,11 @@ def test_robust_sweep_rows_damping_and_unstable_status():
     ref = railss.comfort(v, 120.0, controller=skyhook(3e4))
     assert np.allclose(ok.N_MV, [r.N_MV for r in ref.rows], rtol=1e-12)
     assert "unstable" in result.table()
+    frame = result.to_pandas()
+    assert list(frame["status"]) == ["ok", "unstable", "ok", "unstable"]
+    ax = result.plot()
+    assert ax.get_xlabel() == "load"
+    assert len(ax.lines) == 2  # one line per speed (N_max is NaN where unstable)
 
 
 # ------------------------------------------------------------ design
