@@ -38,7 +38,7 @@ STAGES = [
     ("covariance.tables", "covariance.lyapunov", "covariance.spectral"),
     ("covariance.batched", "covariance.stacked", "covariance.integral"),
     ("covariance.profile", "covariance.band", "covariance.gradient", "covariance.suspension"),
-    ("active.plant", "active.controllers", "active.structures"),
+    ("active.actuator", "active.plant", "active.controllers", "active.structures"),
     (
         "active.closedloop",
         "active.loopint",
@@ -46,6 +46,7 @@ STAGES = [
         "active.loopbatch",
         "active.loopgrad",
     ),
+    ("active.schedule",),
     (
         "ride.suspension_result",
         "ride.comfort_result",
@@ -61,10 +62,18 @@ STAGES = [
         "studies.rows",
         "studies.result",
         "studies.chunks",
+        "studies.robust",
         "studies.sweep",
         "studies.figures",
     ),
-    ("design.pade", "design.lqg", "design.epigraph", "design.terms"),
+    (
+        "design.pade",
+        "design.target",
+        "design.lqg",
+        "design.schedule",
+        "design.epigraph",
+        "design.terms",
+    ),
     ("design.optimize_result", "design.tune", "design.optimize"),
     ("timedomain.cascade", "timedomain.scatter", "timedomain.records"),
     ("timedomain.actuator_records", "timedomain.result", "timedomain.run"),
@@ -241,8 +250,10 @@ PACKAGE_ENTRY_POINTS = {
     "ride.spectrum": {"weighted_psd", "comfort_spectrum"},
     "ride.bands": {"band_breakdown"},
     "studies.chunks": {"Study.__post_init__"},  # the sweep's argument, checked when made
+    "studies.robust": {"robust_sweep"},  # sweep(controller=K) hands its vehicle on unchecked
     "design.pade": {"pade_system", "pade_n_mv", "design_plant_matrices"},
     "design.lqg": {"lqg_design", "design_comfort"},
+    "design.schedule": {"skyhook_for_force"},
     "timedomain.run": {"simulate"},
     "report.build": {"compute_report"},
 }
