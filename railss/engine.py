@@ -17,7 +17,6 @@ import contextlib
 import logging
 import math
 import os
-import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass
@@ -25,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
+from .progress import progress_bar
 
 __all__ = [
     "Engine",
@@ -111,7 +111,7 @@ class Engine:
         Items per chunk.  By default a quarter of each worker's share of the
         items in parallel (within 16-8192), 1024 serially.
     progress : bool
-        Show a tqdm progress bar on stderr for runs longer than half a second.
+        Show a tqdm progress bar on stderr (:func:`railss.progress.progress_bar`).
 
     Raises
     ------
@@ -258,7 +258,7 @@ class Engine:
             ran them.  An exception raised by ``func`` is raised here.
         """
         chunks = self.chunks(items, align, cost)
-        bar = _progress_bar(len(items), self.progress, desc, unit)
+        bar = progress_bar(len(items), enabled=self.progress, desc=desc, unit=unit)
         with self._executor() as executor, bar:
             if executor is None:
                 out = []
@@ -342,25 +342,3 @@ def dask_executor(
 
 
 _TRIM = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
-
-
-class _NoBar(contextlib.nullcontext):
-    """What a disabled progress bar does: nothing (and tqdm is not imported)."""
-
-    def update(self, n: int = 1) -> None:
-        """Count nothing."""
-
-
-def _progress_bar(total: int, enabled: bool, desc: str, unit: str = "case"):
-    if not enabled:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total,
-        file=sys.stderr,
-        delay=0.5,
-        unit=unit,
-        desc=desc,
-        leave=False,
-    )

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.figure import check_figure_path, save_figure
+from ..io.output import check_output_file, write_atomic
 from .common import (
     POINT_OPTIONS,
     add_model_option,
@@ -18,6 +19,7 @@ from .common import (
     point_arguments,
     vehicle_from,
 )
+from .provenance import provenance
 
 MAX_POINTS = 24
 """Most carbody points in one figure (each adds a column of panels and a response)."""
@@ -35,7 +37,44 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--out", metavar="FILE", default="bode.png",
         help="figure file, .png, .pdf or .svg (bode.png)",
     )  # fmt: skip
+    parser.add_argument(
+        "--csv",
+        metavar="FILE",
+        help="also write the frequency responses as CSV: model, point, f [Hz], magnitude "
+        "[(m/s^2)/m], unwrapped phase [deg], one line per frequency point",
+    )
     add_vehicle_options(parser)
+
+
+def response_csv(responses) -> str:
+    """The frequency responses as CSV text, one line per (model, point, frequency).
+
+    Parameters
+    ----------
+    responses : mapping of str to FrequencyResponseData
+        Carbody model to its response at the points
+        (:func:`railss.ride.frequency.acceleration_response`).
+
+    Returns
+    -------
+    str
+        Columns ``model``, ``point``, ``f [Hz]``, ``magnitude [(m/s^2)/m]``
+        and ``phase [deg]`` (unwrapped along the frequencies,
+        :func:`railss.plots.frequency.unwrapped_phase_deg`), 12 significant digits.
+    """
+    from ..plots.frequency import unwrapped_phase_deg
+
+    lines = ["model,point,f [Hz],magnitude [(m/s^2)/m],phase [deg]"]
+    for model, r in responses.items():
+        f = r.omega / (2 * np.pi)
+        for j, out in enumerate(r.output_labels):
+            h = r.frdata[j, 0]
+            point = out.removeprefix("acc_")
+            lines += [
+                f"{model},{point},{fk:.12g},{m:.12g},{p:.12g}"
+                for fk, m, p in zip(f, np.abs(h), unwrapped_phase_deg(h), strict=True)
+            ]
+    return "\n".join(lines) + "\n"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -51,6 +90,8 @@ def run(args: argparse.Namespace) -> int:
 
     out = args.out  # as given: Path() would drop a trailing separator
     check_figure_path(out, "--out")
+    if args.csv is not None:
+        check_output_file(args.csv, "--csv")
     speed = parse_speed(args.speed)
     vehicle = vehicle_from(args)
     at, xs = point_arguments(args)
@@ -79,6 +120,10 @@ def run(args: argparse.Namespace) -> int:
         save_figure(fig, out, option="--out", dpi=110)
     finally:
         plt.close(fig)
-    print("\n".join(lines))
-    print(f"wrote {out}")
+    if args.csv is not None:
+        write_atomic(args.csv, response_csv(responses), option="--csv")
+        lines.append(f"wrote {args.csv}")
+    prov = provenance(args, vehicle, "bode", models=models, method="frequency response",
+                      track=False)  # fmt: skip
+    prov.print("\n".join([*lines, f"wrote {out}"]))
     return 0

@@ -15,7 +15,6 @@ from .common import (
     add_speed_option,
     add_track_options,
     add_vehicle_options,
-    emit_json,
     engine_from,
     option_names,
     point_arguments,
@@ -24,6 +23,7 @@ from .common import (
     vehicle_from,
 )
 from .controller import add_controller_options, controller_argument
+from .provenance import provenance
 
 HELP = (
     "comfort index N_MV (and Wz, ISO 2631 a_w, VDV) at points of the carbody, per speed and model"
@@ -79,11 +79,19 @@ def _run_track_file(args: argparse.Namespace, speeds, at, xs) -> int:
         result = measured_comfort(
             track, vehicle, speeds, models=args.model, at=at, x=xs, controller=K
         )
+    prov = provenance(args, vehicle, "comfort", models=args.model, method="covariance+integral")
     if args.json:
-        emit_json(result.to_dict())
+        prov.emit_json(result.to_dict())
     else:
-        print(result.table())
+        prov.print(result.table())
     return 0
+
+
+def _method(track, method: str) -> str:
+    """The method used: a spectrum not of the eq. (23) form takes the integral."""
+    from ..track.standard import track_spectrum
+
+    return "integral" if track_spectrum(track).method == "integral" else method
 
 
 def run(args: argparse.Namespace) -> int:
@@ -120,13 +128,24 @@ def run(args: argparse.Namespace) -> int:
             engine=engine,
             **extra,
         )
+    prov = provenance(args, vehicle, "comfort", models=args.model, method=_method(A, args.method))
     if args.json:
         keys = ("speed_kmh", "model", "point", "x_m", "N_MV", *result.columns[6:])
         data = result.to_dict()
-        payload = {"results": [{k: row[k] for k in keys} for row in data["results"]]}
+        critical = {id(r) for r in result.critical()}
+        payload = {
+            "results": [
+                {
+                    **{k: row[k] for k in keys},
+                    "a_w_rms": row["a_w_rms"],
+                    "critical": id(r) in critical,
+                }
+                for r, row in zip(result.rows, data["results"], strict=True)
+            ]
+        }
         if K is not None:
             payload["actuators"] = [{k: a[k] for k in ACTUATOR_KEYS} for a in data["actuators"]]
-        emit_json(payload)
+        prov.emit_json(payload)
     else:
-        print(result.table())
+        prov.print(result.table())
     return 0

@@ -9,15 +9,16 @@ import math
 import sys
 from collections.abc import Iterator, Mapping
 
-import numpy as np
-
 from ..engine import Engine
 from ..errors import InputError
+from ..progress import progress_enabled
 from ..track.spectra import MAX_SPEED_KMH, MIN_SPEED_KMH, check_speed, track_constant
 from ..track.standard import TRACK_ALIASES, TRACK_SPECTRA, track_spectrum
 from ..vehicle.modaldata import MAX_BENDING, BeamCarbody, read_modal_file
 from ..vehicle.paramfile import merge_settings, read_values, read_vehicle
 from ..vehicle.params import Vehicle
+from .provenance import scale_inertia, vehicle_notes
+from .ranges import parse_range
 
 __all__ = [
     "ENGINE_OPTIONS",
@@ -94,15 +95,16 @@ def add_engine_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def engine_from(args: argparse.Namespace, *, progress: bool = False) -> Engine:
+def engine_from(args: argparse.Namespace, *, progress: bool | None = False) -> Engine:
     """The :class:`railss.engine.Engine` of ``--workers`` / ``--scheduler``.
 
     Parameters
     ----------
     args : argparse.Namespace
         Parsed options of :func:`add_engine_options`.
-    progress : bool
-        Show a progress bar on stderr.
+    progress : bool or None
+        Show a progress bar on stderr; ``None``: when stderr is a terminal
+        (:func:`railss.progress.progress_enabled`).
 
     Returns
     -------
@@ -113,7 +115,7 @@ def engine_from(args: argparse.Namespace, *, progress: bool = False) -> Engine:
         return Engine(
             workers=getattr(args, "workers", None),
             scheduler=getattr(args, "scheduler", None),
-            progress=progress,
+            progress=progress_enabled(progress),
         )
 
 
@@ -153,45 +155,6 @@ def parse_values(text: str, *, name: str = "--values") -> tuple[float, ...]:
     return tuple(_finite(name, text, t) for t in items)
 
 
-def parse_range(text: str, *, name: str = "--range") -> tuple[float, ...]:
-    """``START:STOP:COUNT`` -> COUNT evenly spaced values, both ends included.
-
-    Parameters
-    ----------
-    text : str
-        The option's text.
-    name : str
-        The option, for errors.
-
-    Returns
-    -------
-    tuple of float
-        ``numpy.linspace(START, STOP, COUNT)``.
-
-    Raises
-    ------
-    InputError
-        Unless START and STOP are finite numbers and COUNT a whole number
-        >= 1 (COUNT = 1 needs START = STOP).
-    """
-    parts = str(text).split(":")
-    rule = "must be START:STOP:COUNT with numbers START, STOP and a whole COUNT >= 1"
-    if len(parts) != 3:
-        raise InputError(name, text, rule)
-    try:
-        start, stop = float(parts[0]), float(parts[1])
-        count = int(parts[2])
-    except ValueError:
-        raise InputError(name, text, rule) from None
-    if count < 1 or not (math.isfinite(start) and math.isfinite(stop)):
-        raise InputError(name, text, rule)
-    if count == 1 and start != stop:
-        raise InputError(name, text, "COUNT = 1 needs START = STOP")
-    if not math.isfinite(stop - start):  # the step would overflow
-        raise InputError(name, text, "STOP - START must be a finite number")
-    return tuple(float(v) for v in np.linspace(start, stop, count))
-
-
 def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
     """``--params FILE``, repeatable ``--set NAME=VALUE``, ``--modes FILE`` and ``--bending N``.
 
@@ -208,6 +171,12 @@ def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         help="override one parameter (or zeta_c, zeta_b); repeatable, the later value wins",
+    )
+    group.add_argument(
+        "--scale-inertia",
+        action="store_true",
+        help="scale J_c (J_b) with a changed m_c (m_b): J = J_Table1 m / m_Table1, the same "
+        "radius of gyration (without it a changed mass keeps Table 1's inertia)",
     )
     group.add_argument(
         "--modes",
@@ -375,6 +344,10 @@ def track_argument(args: argparse.Namespace) -> float | str:
 def vehicle_from(args: argparse.Namespace) -> Vehicle:
     """The vehicle from ``--params``, ``--set`` (a later value wins), ``--modes`` and ``--bending``.
 
+    Notes go to stderr (:func:`railss.cli.provenance.vehicle_notes`): a value
+    equal to a Table 1 total for its element count, a mass changed without
+    its inertia; ``--scale-inertia`` scales the inertia with the mass.
+
     The file's values and the overrides are merged into one table and applied
     together, so a knob such as ``zeta_c`` always means the ratio with the
     final stiffness and mass, wherever it was given.
@@ -395,7 +368,13 @@ def vehicle_from(args: argparse.Namespace) -> Vehicle:
     if args.params is not None:
         read_vehicle(args.params, option="--params")  # errors in the file name the file
         values = read_values(args.params, option="--params")
-    vehicle = Vehicle().replace(**merge_settings(values, args.set))
+    values = merge_settings(values, args.set)
+    scaled = bool(getattr(args, "scale_inertia", False))
+    if scaled:
+        values = scale_inertia(values)
+    vehicle = Vehicle().replace(**values)
+    for note in vehicle_notes(values, scaled=scaled):  # stdout and the status are unchanged
+        print(note, file=sys.stderr)
     carbody = _carbody(getattr(args, "modes", None), getattr(args, "bending", None))
     return vehicle if carbody is None else vehicle.replace(carbody=carbody)
 

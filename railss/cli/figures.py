@@ -6,7 +6,8 @@ import argparse
 
 from ..errors import InputError
 from ..studies.figures import FIGURES, FORMATS, write_figures
-from .common import add_vehicle_options, emit_json, vehicle_from
+from .common import add_vehicle_options, vehicle_from
+from .provenance import provenance
 
 MAX_DPI = 600
 """Largest ``--dpi``: the widest figure (13.2 x 4.2 in) is then 20 Mpixel, an 80 MB buffer."""
@@ -48,9 +49,9 @@ def run(args: argparse.Namespace) -> int:
     paths = write_figures(
         args.out, fmt=args.format, vehicle=vehicle, which=which, dpi=args.dpi, option="--out"
     )
+    prov = provenance(args, vehicle, "figures", models="both", method="covariance", track=False)
     if args.json:
-        emit_json({"files": [str(p) for p in paths]})
+        prov.emit_json({"files": [str(p) for p in paths]})
     else:
-        for p in paths:
-            print(p)
+        prov.print("\n".join(str(p) for p in paths))
     return 0

@@ -39,16 +39,38 @@ class _MissingArguments(_UsageError):
     pass
 
 
+class _StoreOnce(argparse._StoreAction):
+    """A single-valued option: given twice on one command line, it is refused.
+
+    argparse would keep the later value silently (``--track poor --track good``
+    runs on the good track); options meant to repeat say so (``action="append"``).
+    """
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = namespace.__dict__.setdefault("_given_once", {})
+        if option_string is not None and self.dest in given:
+            earlier, option = given[self.dest]
+            parser.error(
+                f"{option_string} given twice ({option} {earlier!s}, then {option_string} "
+                f"{values!s}): it takes one value; give it once"
+            )
+        given[self.dest] = (values, option_string)
+        setattr(namespace, self.dest, values)
+
+
 class _Parser(argparse.ArgumentParser):
     """An argument parser that raises instead of printing usage and exiting.
 
     A negative number in any spelling (``-1e308``, ``-.5``, ``-inf``) is a
     value, not an option: argparse's own test knows only ``-1`` and ``-1.5``.
+    Every single-valued option of every command is :class:`_StoreOnce`.
     """
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
+        self.register("action", None, _StoreOnce)
+        self.register("action", "store", _StoreOnce)
 
     def error(self, message: str):
         kind = _MissingArguments if message.startswith(_REQUIRED) else _UsageError

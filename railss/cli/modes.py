@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 from ..model.modal import modal_analysis
-from .common import add_model_option, add_vehicle_options, emit_json, vehicle_from
+from .common import add_model_option, add_vehicle_options, vehicle_from
+from .provenance import provenance
 
 HELP = "natural frequencies, damping ratios and mode labels"
 
@@ -24,13 +25,15 @@ def run(args: argparse.Namespace) -> int:
         from ..io.figure import check_figure_path
 
         check_figure_path(args.plot, "--plot")
-    result = modal_analysis(vehicle_from(args), args.model)
+    vehicle = vehicle_from(args)
+    result = modal_analysis(vehicle, args.model)
+    prov = provenance(args, vehicle, "modes", models=args.model, method="eigenvalues", track=False)
     if args.plot is not None:
         _save_plot(result, args.plot)
     if args.json:
-        emit_json(result.to_dict())
+        prov.emit_json(result.to_dict())
     else:
-        print(result.table())
+        prov.print(result.table())
     return 0
 
 

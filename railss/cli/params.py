@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 from ..vehicle.params import parameter_doc
-from .common import add_vehicle_options, emit_json, vehicle_from
+from .common import add_vehicle_options, vehicle_from
+from .provenance import provenance
 
 HELP = "print the vehicle parameters and the derived quantities"
 
@@ -38,8 +39,9 @@ def run(args: argparse.Namespace) -> int:
     vehicle = vehicle_from(args)
     primary, derived = vehicle.to_dict(), vehicle.derived()
     carbody = vehicle.carbody.to_dict()
+    prov = provenance(args, vehicle, "params", track=False)
     if args.json:
-        emit_json({"parameters": primary, "carbody": carbody, "derived": derived})
+        prov.emit_json({"parameters": primary, "carbody": carbody, "derived": derived})
         return 0
     lines = ["parameters (SI):"]
     lines += [f"  {k:<7} = {v:<14.8g} {parameter_doc(k)}" for k, v in primary.items()]
@@ -50,5 +52,5 @@ def run(args: argparse.Namespace) -> int:
         lines.append(f"carbody: modal data from {carbody['source']}: {labels}")
     lines.append("derived:")
     lines += [f"  {k:<7} = {v:.8g}" for k, v in derived.items()]
-    print("\n".join(lines))
+    prov.print("\n".join(lines))
     return 0

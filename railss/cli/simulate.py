@@ -16,7 +16,6 @@ from .common import (
     add_point_options,
     add_track_options,
     add_vehicle_options,
-    emit_json,
     option_names,
     parse_speed,
     point_arguments,
@@ -24,6 +23,7 @@ from .common import (
     vehicle_from,
 )
 from .controller import add_controller_options, controller_argument
+from .provenance import provenance
 
 _OPTION = {
     "duration": "--duration",
@@ -34,8 +34,40 @@ _OPTION = {
 
 HELP = "simulate a run over a random track and compare N_MV from the record with eq. (29)"
 
-SERIES_FORMATS = ("csv", "npz")
-"""File suffixes of ``--save``: a CSV table or a NumPy ``.npz`` archive."""
+SERIES_FORMATS = ("csv", "npz", "mat")
+"""File suffixes of ``--save``: a CSV table, a NumPy ``.npz`` archive or a MATLAB MAT-file."""
+
+_UNITS = {"t": "s", "eta": "m", "a": "m/s^2", "a_w": "m/s^2", "a_wk": "m/s^2", "F": "N",
+          "d_sec1": "m", "d_sec2": "m"}  # fmt: skip
+
+
+def column_unit(name: str) -> str:
+    """The SI unit of a series column (``a_w[front]`` -> ``m/s^2``).
+
+    Parameters
+    ----------
+    name : str
+        A key of :meth:`railss.timedomain.result.SimulationResult.series`.
+
+    Returns
+    -------
+    str
+    """
+    return _UNITS.get(name.partition("[")[0], "-")
+
+
+def matlab_name(name: str) -> str:
+    """A MATLAB variable name for a series column: ``a_w[front]`` -> ``a_w_front``.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    str
+    """
+    return name.replace("[", "_").replace("]", "")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -71,7 +103,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--save",
         metavar="FILE",
         help="write the time series (t, eta under each axle, raw and weighted accelerations; "
-        "in closed loop the actuator forces and strokes) as .csv or .npz",
+        "in closed loop the actuator forces and strokes) as .csv (headers with units), "
+        ".npz or .mat (MATLAB)",
     )
     add_controller_options(parser)
     add_vehicle_options(parser)
@@ -131,17 +164,20 @@ def check_series_path(path: str) -> str:
     check_output_file(path, "--save")
     fmt = Path(path).suffix[1:].lower()
     if fmt not in SERIES_FORMATS:
-        raise InputError("--save", path, "must end in .csv or .npz")
+        raise InputError("--save", path, "must end in .csv, .npz or .mat")
     return fmt
 
 
 def write_series(result, path: str) -> None:
     """Write :meth:`railss.timedomain.run.SimulationResult.series` whole or not at all.
 
-    A ``.csv`` has one header line of column names and one line per sample
-    (10 significant digits); a ``.npz`` holds each column as an array under
-    its name, exactly, with ``points`` (labels), ``x_m`` and the run's
-    ``speed_kmh``, ``dt_s`` and ``seed``.
+    A ``.csv`` has one header line of column names with their units
+    (``a_w[front] [m/s^2]``) and one line per sample (10 significant
+    digits); a ``.npz`` holds each column as an array under its name,
+    exactly, with ``points`` (labels), ``x_m`` and the run's ``speed_kmh``,
+    ``dt_s`` and ``seed``; a ``.mat`` (:func:`scipy.io.savemat`) the same
+    arrays under MATLAB names (:func:`matlab_name`), with ``columns`` (the
+    names of the ``.npz``) and ``units``.
 
     Parameters
     ----------
@@ -152,21 +188,29 @@ def write_series(result, path: str) -> None:
     """
     fmt = check_series_path(path)
     columns = result.series()
+    extra = {
+        "points": np.array(result.labels),
+        "x_m": np.array([x for _, x in result.points]),
+        "speed_kmh": np.array(result.speed_kmh),
+        "dt_s": np.array(result.dt),
+        "seed": np.array(-1 if result.seed is None else result.seed),
+    }
     with output_errors("--save", path), atomic_path(path) as tmp:
         if fmt == "npz":
-            extra = {
-                "points": np.array(result.labels),
-                "x_m": np.array([x for _, x in result.points]),
-                "speed_kmh": np.array(result.speed_kmh),
-                "dt_s": np.array(result.dt),
-                "seed": np.array(-1 if result.seed is None else result.seed),
-            }
             with open(tmp, "wb") as fh:
                 np.savez(fh, **columns, **extra)
+        elif fmt == "mat":
+            from scipy.io import savemat
+
+            named = {matlab_name(k): v for k, v in columns.items()}
+            meta = {"columns": np.array(list(columns), dtype=object),
+                    "units": np.array([column_unit(k) for k in columns], dtype=object)}  # fmt: skip
+            with open(tmp, "wb") as fh:
+                savemat(fh, {**named, **extra, **meta}, do_compression=True)
         else:
             data = np.column_stack(list(columns.values()))
             with open(tmp, "w", encoding="utf-8", newline="") as fh:
-                fh.write(",".join(columns) + "\n")
+                fh.write(",".join(f"{k} [{column_unit(k)}]" for k in columns) + "\n")
                 np.savetxt(fh, data, fmt="%.10g", delimiter=",")
 
 
@@ -199,8 +243,14 @@ def run(args: argparse.Namespace) -> int:
         _save_plot(result, args.plot)
     if args.save is not None:
         write_series(result, args.save)
+    prov = provenance(args, vehicle, "simulate", models=args.model, method="time domain")
     if args.json:
-        emit_json(result.to_dict())
+        data = result.to_dict()
+        worst = int(np.argmax(result.N_MV_time))
+        for i, row in enumerate(data["results"]):
+            row["a_w_rms"] = float(result.a_rms[i])
+            row["critical"] = i == worst
+        prov.emit_json(data)
     else:
-        print(result.table())
+        prov.print(result.table())
     return 0

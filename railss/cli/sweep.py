@@ -4,8 +4,10 @@
 (columns ``Wz``, ``a_w_iso2631_1``, ``a_w_iso2631_4``) and the critical point
 by each (``critical_Wz``, ...); ``--duration T`` adds ``VDV``.
 
-``--param NAME`` followed by ``--values a,b,c`` or ``--range START:STOP:COUNT``
-adds an axis; repeat for a grid (the first axis outermost, speed innermost).
+``--param NAME`` followed by ``--values a,b,c``, ``--range START:STOP:COUNT``
+or ``--range START:STOP --step STEP`` adds an axis (a three-part range that
+also reads as MATLAB's START:STEP:STOP is refused, :mod:`railss.cli.ranges`);
+repeat for a grid (the first axis outermost, speed innermost).
 Values may be negative (``--values -0.1,0``, ``--range -1:1:3``).
 Cases whose vehicle is not physical are reported per row and summarised on
 stderr; the exit status is then 3 (the results are still complete for the
@@ -29,7 +31,6 @@ from .common import (
     add_point_options,
     add_track_options,
     add_vehicle_options,
-    emit_json,
     engine_from,
     option_names,
     parse_range,
@@ -39,6 +40,7 @@ from .common import (
     track_argument,
     vehicle_from,
 )
+from .provenance import provenance
 
 HELP = (
     "sweep parameters, speed or track A over a grid: N_MV (and Wz, ISO 2631 a_w, VDV), "
@@ -75,6 +77,17 @@ class _ValuesAction(argparse.Action):
         namespace.axes = axes
 
 
+class _StepAction(argparse.Action):
+    """``--step STEP`` after ``--range START:STOP``: the step of that range (once)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        axes = list(getattr(namespace, "axes", None) or [])
+        if not axes or axes[-1][1] != "--range" or len(axes[-1]) > 3:
+            parser.error(f"{option_string} must follow its --range START:STOP (once)")
+        axes[-1] = [*axes[-1], values]
+        namespace.axes = axes
+
+
 # An argument that starts with a minus sign followed by a digit (or ".digit") is a
 # value, not an option: argparse alone only accepts plain numbers such as "-0.1",
 # not lists and ranges such as "-0.1,0" or "-1:1:3".
@@ -102,7 +115,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--range",
         metavar="START:STOP:COUNT",
         action=_ValuesAction,
-        help="COUNT evenly spaced values of the last --param, ends included",
+        help="COUNT evenly spaced values of the last --param, ends included "
+        "(not MATLAB's START:STEP:STOP: a range that reads both ways is refused), "
+        "or START:STOP with --step",
+    )
+    grid.add_argument(
+        "--step",
+        metavar="STEP",
+        action=_StepAction,
+        help="after --range START:STOP: the values START, START+STEP, ... up to STOP",
     )
     parser.add_argument(
         "--speed",
@@ -149,10 +170,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _axes(args: argparse.Namespace) -> list[tuple[str, tuple[float, ...]]]:
     axes = []
-    for name, option, raw in args.axes:
+    for name, option, raw, *step in args.axes:
         if option is None:
             raise InputError("--param", name, "needs --values A,B,C or --range START:STOP:COUNT")
-        values = parse_values(raw) if option == "--values" else parse_range(raw)
+        if option == "--values":
+            values = parse_values(raw)
+        else:
+            values = parse_range(raw, step=step[0] if step else None)
         axes.append((name, values))
     return axes
 
@@ -244,7 +268,7 @@ def run(args: argparse.Namespace) -> int:
         from ..io.figure import check_figure_path
 
         check_figure_path(args.plot, "--plot")
-    engine = engine_from(args, progress=(not args.json) and sys.stderr.isatty())
+    engine = engine_from(args, progress=None)  # a bar when stderr is a terminal
     vehicle = vehicle_from(args)
     with option_names(_OPTION):
         result = sweep(
@@ -269,6 +293,7 @@ def run(args: argparse.Namespace) -> int:
                 write_atomic(args.csv, _actuator_csv(result, actuators))
     if args.plot is not None:
         _plot(result, actuators, args.plot)
+    prov = provenance(args, vehicle, "sweep", models=result.models, method=result.method)
     if args.json:
         data = result.to_dict()
         if actuators is not None:
@@ -277,12 +302,12 @@ def run(args: argparse.Namespace) -> int:
                 for (case, model), rows in actuators.items()
                 for r in rows
             ]
-        emit_json(data)
+        prov.emit_json(data)
     elif args.csv is not None:
         n_cases = len(result.cases)
-        print(f"{len(result.rows)} rows ({n_cases} cases) written to {args.csv}")
+        prov.print(f"{len(result.rows)} rows ({n_cases} cases) written to {args.csv}")
     else:
-        print(result.table(failures=False))
+        prov.print(result.table(failures=False))
     summary = result.failure_summary()
     if summary:
         print(summary, file=sys.stderr)

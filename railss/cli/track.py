@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 from ..errors import InputError
-from .common import add_vehicle_options, emit_json, vehicle_from
+from .common import add_vehicle_options, vehicle_from
+from .provenance import provenance
 
 HELP = "spectrum of a measured track file, its fit of eq. (23) and the nearest standard spectra"
 
@@ -67,14 +69,17 @@ def run(args: argparse.Namespace) -> int:
         from ..io.figure import check_figure_path
 
         check_figure_path(args.plot, "--plot")
-    track = read_track(args.file, option="FILE", vehicle=vehicle_from(args))
+    vehicle = vehicle_from(args)
+    track = read_track(args.file, option="FILE", vehicle=vehicle)
+    prov = provenance(args, vehicle, "track", method="Welch estimate, eq. (23) fit", track=False)
+    prov = dataclasses.replace(prov, track={"file": args.file})
     estimate = estimate_track(track, segment_m=segment)
     if args.plot is not None:
         _save_plot(estimate, args.plot)
     if args.json:
-        emit_json(estimate.to_dict())
+        prov.emit_json(estimate.to_dict())
     else:
-        print(estimate.table())
+        prov.print(estimate.table())
     return 0
 
 

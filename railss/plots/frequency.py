@@ -26,8 +26,39 @@ def _label_of(signal: str) -> str:
     return signal.removeprefix("acc_")
 
 
+def unwrapped_phase_deg(h: np.ndarray) -> np.ndarray:
+    """The phase of a response along its frequency grid, unwrapped, in degrees.
+
+    The ±180° jumps of :func:`numpy.angle` are removed (:func:`numpy.unwrap`),
+    so that the axles' delays show as a steady fall instead of a comb of
+    wraps.  Unique while the phase moves less than 180° between neighbouring
+    grid points.
+
+    Parameters
+    ----------
+    h : ndarray of complex
+        The response on an increasing frequency grid.
+
+    Returns
+    -------
+    ndarray
+    """
+    return np.degrees(np.unwrap(np.angle(h)))
+
+
+def _phase_ticks(ax) -> None:
+    """Ticks at a multiple of 90° that gives about six of them."""
+    from matplotlib.ticker import MultipleLocator
+
+    lo, hi = ax.get_ylim()
+    step = 90.0
+    while (hi - lo) / step > 8:
+        step *= 2
+    ax.yaxis.set_major_locator(MultipleLocator(step))
+
+
 def plot_bode(responses, ax=None, *, labels=None, styles=None, natural_hz=(), legend=True):
-    """Magnitude and phase against frequency (Hz), one column per output.
+    """Magnitude and unwrapped phase against frequency (Hz), one column per output.
 
     Parameters
     ----------
@@ -70,18 +101,17 @@ def plot_bode(responses, ax=None, *, labels=None, styles=None, natural_hz=(), le
             f = r.omega / (2 * np.pi)
             h = r.frdata[j, 0]
             mag_ax.loglog(f, np.abs(h), label=lab, **st)
-            ph_ax.semilogx(f, np.degrees(np.angle(h)), **st)
+            ph_ax.semilogx(f, unwrapped_phase_deg(h), **st)
         for fn in natural_hz:
             for a in (mag_ax, ph_ax):
                 a.axvline(fn, color="0.8", lw=0.7, zorder=0)
         mag_ax.set_title(_label_of(out), fontsize=10)
         mag_ax.grid(True, which="both", alpha=0.3)
         ph_ax.grid(True, which="both", alpha=0.3)
-        ph_ax.set_ylim(-185, 185)
-        ph_ax.set_yticks([-180, -90, 0, 90, 180])
+        _phase_ticks(ph_ax)
         ph_ax.set_xlabel("frequency f [Hz]")
     ax[0, 0].set_ylabel("|acceleration / irregularity| [(m/s²)/m]")
-    ax[1, 0].set_ylabel("phase [deg]")
+    ax[1, 0].set_ylabel("phase, unwrapped [deg]")
     if legend:
         ax[0, -1].legend(fontsize=8, loc="lower right")
     return ax

@@ -36,6 +36,7 @@ from dataclasses import replace
 from ..covariance.stacked import case_cost
 from ..engine import Engine
 from ..errors import InputError
+from ..progress import progress_enabled
 from ..ride.comfort_index import METHODS
 from ..track.standard import track_spectrum
 from ..vehicle.carbody import carbody_points
@@ -100,7 +101,8 @@ def sweep(
     engine : Engine, optional
         Where the cases run, in chunks (:class:`railss.engine.Engine`:
         serially, on an executor or on Dask, with or without a progress bar);
-        by default serially in this process, without a progress bar.
+        by default serially in this process, with a progress bar when stderr
+        is a terminal (:func:`railss.progress.progress_enabled`).
 
     Returns
     -------
@@ -129,8 +131,8 @@ def sweep(
     table = CaseTable.from_axes(full_axes)
     if "L" not in table.names:  # positions against L now; per case when L is swept
         carbody_points(study.vehicle, None, study.x)
-    if engine is None:
-        engine = Engine()
+    if engine is None:  # a bar when stderr is a terminal (railss.progress)
+        engine = Engine(progress=progress_enabled())
     elif not isinstance(engine, Engine):
         raise InputError("engine", engine, "must be a railss.engine.Engine")
     cost = case_cost(full_axes, study)  # tasks of at least MIN_TASK_SECONDS of work

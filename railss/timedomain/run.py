@@ -18,6 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.eom import carbody_points, carbody_shape, check_model, model_bending
+from ..progress import progress_bar
 from ..ride.comfort_index import PHI_95, comfort
 from ..standards.weighting import check_standard
 from ..track.estimate import estimate_track
@@ -87,6 +88,7 @@ def simulate(
     standard: str = "en12299",
     sample_rate: float = DEFAULT_SAMPLE_RATE,
     controller=None,
+    progress: bool | None = None,
 ) -> SimulationResult:
     """Drive the vehicle over a random track and compute N_MV from the record.
 
@@ -123,6 +125,10 @@ def simulate(
     controller : control.StateSpace or control.TransferFunction, optional
         A controller in the loop, as for :func:`railss.ride.comfort_index.comfort`
         (the closed loop's cascade, :func:`railss.active.loopcov.loop_spectral_model`).
+
+    progress : bool or None
+        A progress bar on stderr over the run's stages; ``None`` (default):
+        when stderr is a terminal (:func:`railss.progress.progress_enabled`).
 
     Returns
     -------
@@ -179,12 +185,67 @@ def simulate(
         )
         raise InputError("duration", duration, rule)
 
+    with progress_bar(_STAGES, enabled=progress, desc="simulate", unit="stage") as bar:
+        return _run(
+            vehicle,
+            speed_kmh,
+            model,
+            points,
+            seed_value,
+            dt,
+            k0,
+            n_total,
+            V,
+            track,
+            measured,
+            rng,
+            cascade,
+            cascade_k,
+            sm,
+            phi,
+            at,
+            x,
+            standard,
+            controller,
+            bar,
+        )
+
+
+_STAGES = 5  # track, responses, spectral reference, scatter, actuators
+
+
+def _run(
+    vehicle,
+    speed_kmh,
+    model,
+    points,
+    seed_value,
+    dt,
+    k0,
+    n_total,
+    V,
+    track,
+    measured,
+    rng,
+    cascade,
+    cascade_k,
+    sm,
+    phi,
+    at,
+    x,
+    standard,
+    controller,
+    bar,
+) -> SimulationResult:
+    """The run itself, once every input is checked; ``bar`` moves once per stage."""
     t = dt * np.arange(n_total)
     eta, pos = run_inputs(vehicle, V, t, track, rng=rng)
+    bar.update()
     if measured is not None:  # the fit is the spectral reference and gives the scatter
         track, seed_value = estimate_track(measured).fitted, None
     a, a_w = (r[k0:] for r in accelerations(cascade, eta, dt))
     a_wk = weighted_response(cascade_k, eta, dt)[k0:]
+    bar.update()
     t_rec = t[k0:]
     rms_5s = window_rms(a_w, dt)
     a_rms = np.sqrt(np.mean(a_w**2, axis=0))
@@ -192,7 +253,13 @@ def simulate(
         vehicle, speed_kmh, models=model, at=at, x=x, track=track, standard=standard,
         index="vdv", duration=len(t_rec) * dt, controller=controller,
     )  # fmt: skip
+    bar.update()
     _, cv = predicted_scatter(sm, phi, V, track, len(t_rec) * dt)
+    bar.update()
+    actuators = actuator_record(
+        vehicle, model, controller, eta, dt, k0, V, track, standard=standard
+    )
+    bar.update()
     return SimulationResult(
         vehicle=vehicle,
         speed_kmh=speed_kmh,
@@ -217,7 +284,5 @@ def simulate(
         VDV=vibration_dose(a_wk, dt),
         VDV_spectral=np.array([r.indices["vdv"] for r in spectral.rows]),
         track_file=None if measured is None else (measured.source or "(samples)"),
-        actuators=actuator_record(
-            vehicle, model, controller, eta, dt, k0, V, track, standard=standard
-        ),
+        actuators=actuators,
     )
