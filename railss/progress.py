@@ -10,6 +10,7 @@ A disabled bar is a null object and tqdm is not imported.
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
 
 from .errors import InputError
@@ -59,6 +60,9 @@ def progress_enabled(progress: bool | None = None) -> bool:
 class NoBar(contextlib.nullcontext):
     """What a disabled progress bar does: nothing (and tqdm is not imported)."""
 
+    def __enter__(self) -> NoBar:
+        return self
+
     def update(self, n: int = 1) -> None:
         """Count nothing."""
 
@@ -96,4 +100,22 @@ def progress_bar(
         return NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, file=sys.stderr, delay=delay, unit=unit, desc=desc, leave=False)
+    sized = all(_terminal_size())
+    return tqdm(
+        total=total, file=sys.stderr, delay=delay, unit=unit, desc=desc, leave=False,
+        ncols=None if sized else FALLBACK_SIZE[0], nrows=None if sized else FALLBACK_SIZE[1],
+    )  # fmt: skip
+
+
+FALLBACK_SIZE = (80, 24)
+"""Columns and lines assumed on a terminal that reports no size (a bare pseudo-terminal, a
+serial console): tqdm would take them as -1 and draw nothing."""
+
+
+def _terminal_size() -> tuple[int, int]:
+    """The columns and lines stderr's terminal reports (zeros when it reports none)."""
+    try:
+        size = os.get_terminal_size(sys.stderr.fileno())
+    except (AttributeError, ValueError, OSError):
+        return 0, 0
+    return size.columns, size.lines

@@ -342,3 +342,82 @@ def test_indices_table_equals_comfort_with_index(written):
         by = [next(c.point for c in res.critical(n) if c.model == r[1][0]) for n in names]
         assert [c[0] for c in r[2:]] == by
     assert any("indices_speed" in src for src in page.images)
+
+
+# ------------------------------------------------ the summary that opens the report
+def test_summary_opens_the_report_and_equals_comfort_and_the_profiles(written):
+    out, page = written
+    text = (out / "index.html").read_text(encoding="utf-8")
+    # the summary comes before every other section (it used to start about 5000 px down)
+    assert text.index('id="summary"') < text.index('id="parameters"') < text.index('id="comfort"')
+    res = comfort(VEHICLE, SPEED, models="both")
+    rows = page.tables["summary"]
+    assert [(r[0][0], r[1][0]) for r in rows] == [("250", "flexible"), ("250", "rigid")]
+    for r in rows:
+        model = r[1][0]
+        at = {row.point: row.N_MV for row in res.select(model=model)}
+        assert [_value(c) for c in r[2:5]] == [at["front"], at["centre"], at["rear"]]
+        prof = comfort_profile(VEHICLE, SPEED, model=model)  # the maximum by its own route
+        assert _value(r[5]) == pytest.approx(prof.N_max, rel=1e-12)
+        assert _value(r[6]) == pytest.approx(prof.x_max, abs=1e-12)
+        worst = max(at, key=at.get)
+        assert r[7][0] == worst
+        # the EN 12299 / UIC 513 scale, written out here from the standard's table
+        n = at[worst]
+        expected = (
+            "very comfortable" if n < 1 else "comfortable" if n < 2 else "medium" if n < 4
+            else "uncomfortable" if n < 5 else "very uncomfortable"
+        )  # fmt: skip
+        assert r[8][0] == expected
+
+
+def test_comfort_class_bounds():
+    from railss.standards.en12299 import comfort_class
+
+    cases = {0.0: "very comfortable", 0.999: "very comfortable", 1.0: "comfortable",
+             1.99: "comfortable", 2.0: "medium", 3.99: "medium", 4.0: "uncomfortable",
+             4.99: "uncomfortable", 5.0: "very uncomfortable", 12.0: "very uncomfortable",
+             math.nan: "undefined"}  # fmt: skip
+    assert {n: comfort_class(n) for n in cases} == cases
+
+
+def test_report_summary_in_closed_loop(monkeypatch):
+    from railss.active.controllers import skyhook
+    from railss.report.html import _summary
+
+    C = 3e4
+    data = rp.compute_report(None, 200.0, curve_speeds_kmh=[200.0], controller=skyhook(C),
+                             controller_name="skyhook", progress=False)  # fmt: skip
+    page = _Page()
+    page.feed("\n".join(_summary(data)))
+    closed = comfort(Vehicle(), 200.0, models="both", controller=skyhook(C))
+    passive = comfort(Vehicle(), 200.0, models="both")
+    for r in page.tables["summary"]:
+        model = r[1][0]
+        at = [row.N_MV for row in closed.select(model=model)]
+        assert [_value(c) for c in r[2:5]] == pytest.approx(at, rel=1e-12)
+        before = [row.N_MV for row in passive.select(model=model)]
+        assert [_value(c) for c in r[2:5]] != pytest.approx(before, rel=1e-3)  # it acts
+        prof = comfort_profile(Vehicle(), 200.0, model=model, controller=skyhook(C))
+        assert _value(r[5]) == pytest.approx(prof.N_max, rel=1e-12)
+
+
+def test_cli_report_takes_skyhook_and_names_it(monkeypatch, capsys, tmp_path):
+    import control as ct
+
+    seen = {}
+
+    def recording(out, vehicle, speeds, **kwargs):
+        seen.update(kwargs)
+        return Path(out)
+
+    monkeypatch.setattr(rp, "write_report", recording)
+    assert main(["report", "--out", str(tmp_path / "r"), "--speed", "200", "--skyhook", "3e4"]) == 0
+    header = capsys.readouterr().out.splitlines()[0]
+    assert header == (
+        "# railss report: vehicle Table 1; track poor; models flexible+rigid; "
+        "method covariance; controller skyhook C=30000 N s/m"
+    )
+    assert isinstance(seen["controller"], ct.StateSpace)
+    assert seen["controller_name"] == "skyhook C=30000 N s/m"
+    assert seen["track"] == "poor"

@@ -24,7 +24,10 @@ from .common import POINT_OPTIONS, option_names
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
-COMMANDS = ("comfort", "modes", "params", "sweep", "figures", "bode", "report", "simulate", "track")
+COMMANDS = (
+    "comfort", "modes", "params", "sweep", "figures", "bode", "report", "simulate", "track",
+    "matrices",
+)  # fmt: skip
 """Command modules in :mod:`railss.cli`; each has ``HELP``, ``add_arguments`` and ``run``."""
 
 _REQUIRED = "the following arguments are required"

@@ -74,6 +74,7 @@ def plot_sweep(
     points=None,
     where=None,
     mark_critical: bool = True,
+    show_max: bool = True,
     legend: bool = True,
 ):
     """A quantity of a :class:`railss.studies.sweep.SweepResult` against one swept axis.
@@ -102,6 +103,10 @@ def plot_sweep(
         :meth:`railss.studies.sweep.SweepResult.values`.
     mark_critical : bool
         Mark the critical point at each abscissa value.
+    show_max : bool
+        With ``quantity="N_MV"``, also draw the maximum of N_MV(x) along the
+        whole carbody (``N_max``, black, one line per model) where the sweep
+        computed it: it can lie well above the reference points.
     legend : bool
         Draw a legend.
 
@@ -145,9 +150,23 @@ def plot_sweep(
                 ax.plot(xs, ys, "-", color="0.2", lw=6, alpha=0.18, label=label, zorder=1)
             else:
                 ax.plot(xs, ys, "o", mfc="none", mec="k", ms=7, mew=1.3, label=label, zorder=3)
+    if show_max and quantity == "N_MV" and points:
+        _plot_max(ax, result, models, points[0], along, where)
     ax.set_xlabel(axis_label(along))
     ax.set_ylabel(QUANTITY_LABEL.get(quantity, quantity))
     ax.grid(True, alpha=0.4)
     if legend:
         ax.legend(fontsize="small")
     return ax
+
+
+def _plot_max(ax, result, models, point, along, where) -> None:
+    """N_max (one value per case and model, the same in every point's row) against ``along``."""
+    import numpy as np
+
+    for model in models:
+        xs, ys = result.values(model, point, along=along, quantity="N_max", where=where)
+        if np.all(np.isnan(ys)):
+            continue
+        label = "maximum along the carbody" + (f" ({model})" if len(models) > 1 else "")
+        ax.plot(xs, ys, MODEL_STYLE.get(model, "-."), color="k", lw=2.0, label=label, zorder=2)

@@ -36,6 +36,7 @@ from ..io.figure import save_figure
 from ..io.output import atomic_dir, check_dir_target, output_errors
 from ..model.eom import POINT_NAMES
 from ..model.modal import modal_analysis
+from ..progress import progress_bar
 from ..ride.bands import band_breakdown
 from ..ride.comfort_index import ComfortResult, comfort
 from ..ride.comfort_profile import comfort_profile
@@ -110,6 +111,10 @@ class ReportData:
     track : str
         The track as given (a name), or ``"eq. (23)"`` for a number A;
         ``track_A`` is NaN for a spectrum not of the eq. (23) form.
+    controller : str or None
+        The controller in the loop of the comfort tables, curves and
+        profiles (its name), or None; the modes, frequency responses and
+        band breakdown are the passive vehicle's.
     """
 
     vehicle: Vehicle
@@ -129,6 +134,7 @@ class ReportData:
     track_spectra: dict
     indices: ComfortResult | None = None
     track: str = "poor"
+    controller: str | None = None
 
     @property
     def models(self) -> tuple[str, ...]:
@@ -157,12 +163,15 @@ def compute_report(
     track="poor",
     standard: str = "en12299",
     curve_speeds_kmh: Sequence[float] | None = None,
+    controller=None,
+    controller_name: str | None = None,
+    progress: bool | None = None,
 ) -> ReportData:
     """Compute every number and curve of the report (see :func:`write_report`).
 
     Parameters
     ----------
-    vehicle, speeds_kmh, track, standard, curve_speeds_kmh
+    vehicle, speeds_kmh, track, standard, curve_speeds_kmh, controller, controller_name, progress
         As for :func:`write_report`.
 
     Returns
@@ -177,31 +186,51 @@ def compute_report(
         curve = np.unique(np.concatenate([np.arange(10.0, top + 1e-9, 5.0), speeds]))
     else:
         curve = np.array(_speeds(curve_speeds_kmh, "curve_speeds_kmh", MAX_CURVE_SPEEDS))
+    with progress_bar(7, enabled=progress, desc="report", unit="step") as bar:
+        return _compute(vehicle, speeds, A, track, standard, curve, controller,
+                        controller_name, bar)  # fmt: skip
+
+
+def _compute(vehicle, speeds, A, track, standard, curve, controller, name, bar) -> ReportData:
+    """The report's numbers once the inputs are checked; ``bar`` moves once per step."""
     modes = {m: modal_analysis(vehicle, m) for m in MODELS_SHOWN}
     kw = {"track": A, "standard": standard}
-    table = comfort(vehicle, list(speeds), models=list(MODELS_SHOWN), at=POINT_NAMES, **kw)
-    curve_result = comfort(vehicle, curve.tolist(), models=list(MODELS_SHOWN), **kw)
+    loop = {} if controller is None else {"controller": controller}
+    bar.update()
+    table = comfort(vehicle, list(speeds), models=list(MODELS_SHOWN), at=POINT_NAMES, **kw, **loop)
+    curve_result = comfort(vehicle, curve.tolist(), models=list(MODELS_SHOWN), **kw, **loop)
+    bar.update()
     every = np.union1d(curve, speeds).tolist()
-    indices = comfort(vehicle, every, models=list(MODELS_SHOWN), index=INDICES_SHOWN, **kw)
+    indices = comfort(vehicle, every, models=list(MODELS_SHOWN), index=INDICES_SHOWN, **kw, **loop)
+    bar.update()
     profiles = {
-        (m, v): comfort_profile(vehicle, v, model=m, **kw) for m in MODELS_SHOWN for v in speeds
+        (m, v): comfort_profile(vehicle, v, model=m, **kw, **loop)
+        for m in MODELS_SHOWN
+        for v in speeds
     }
+    bar.update()
     bands = {
         (m, v): band_breakdown(vehicle, v, model=m, modes=modes[m], **kw)
         for m in MODELS_SHOWN
         for v in speeds
     }
+    bar.update()
     responses = {
         v: {m: acceleration_response(vehicle, v, model=m) for m in MODELS_SHOWN} for v in speeds
     }
+    bar.update()
     alone = axle_response(vehicle, model=MODELS_SHOWN[0], axle=1)
     f_inputs = default_frequencies(0.1, 200.0, 800)
     weighting = {w: weighting_response(f_inputs, w) for w in WEIGHTINGS_SHOWN}
     spectra = {v: track_spectrum(f_inputs, v, A) for v in speeds}
+    bar.update()
+    if controller is not None and name is None:
+        name = str(getattr(controller, "name", None) or "controller")
     return ReportData(
         vehicle, speeds, curve, track_A(A), standard, modes, table, curve_result, profiles, bands,
         responses, dict.fromkeys(speeds, alone), weighting, f_inputs, spectra, indices,
         track if isinstance(track, str) else "eq. (23)" if A.family == "ore-b176" else A.name,
+        name,
     )  # fmt: skip
 
 
@@ -244,6 +273,9 @@ def write_report(
     standard: str = "en12299",
     curve_speeds_kmh: Sequence[float] | None = None,
     dpi: int = 90,
+    controller=None,
+    controller_name: str | None = None,
+    progress: bool | None = None,
 ) -> Path:
     """Write the HTML report ``index.html`` and its PNG figures into a directory.
 
@@ -263,6 +295,15 @@ def write_report(
         steps of 5, plus `speeds_kmh`).
     dpi : int
         Resolution of the figures.
+    controller : control.StateSpace, optional
+        A controller in the loop (as for :func:`railss.ride.comfort_index.comfort`)
+        of the summary, the N_MV tables, curves, indices and profiles; the
+        modes, frequency responses and band breakdown stay passive.
+    controller_name : str, optional
+        How the page names the controller (its python-control name by default).
+    progress : bool or None
+        A progress bar on stderr; ``None``: when stderr is a terminal
+        (:func:`railss.progress.progress_enabled`).
 
     Returns
     -------
@@ -287,8 +328,10 @@ def write_report(
     # the working directory first: an unwritable location fails before any work
     with atomic_dir(out, **where) as tmp:
         data = compute_report(
-            vehicle, speeds_kmh, track=track, standard=standard, curve_speeds_kmh=curve_speeds_kmh
-        )
+            vehicle, speeds_kmh, track=track, standard=standard,
+            curve_speeds_kmh=curve_speeds_kmh, controller=controller,
+            controller_name=controller_name, progress=progress,
+        )  # fmt: skip
         with output_errors("--out", out):
             figures = _render(data, tmp, dpi)
             (tmp / "index.html").write_text(report_html(data, figures, ver), encoding="utf-8")

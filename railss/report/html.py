@@ -13,6 +13,7 @@ from collections.abc import Iterable, Sequence
 
 from ..model.eom import POINT_NAMES
 from ..ride.comfort_index import model_error
+from ..standards.en12299 import comfort_class
 from ..standards.indices import INDICES
 from ..vehicle.params import PARAMETER_NAMES, Vehicle, parameter_doc
 
@@ -100,12 +101,47 @@ def _head(data, version: str) -> list[str]:
         f"{_esc(data.track)}"
         + (f", A = {data.track_A:.4g} rad·m" if data.track_A > 0 else "")
         + f"; weighting {data.standard.upper()}; "
-        f"N_MV is the Gaussian comfort index of eq. (29).  railss {_esc(version)}.</p>",
-        '<nav><a href="#parameters">Parameters</a><a href="#modes">Modes</a>'
+        + (
+            ""
+            if data.controller is None
+            else f"controller {_esc(data.controller)} in the loop of the summary, comfort, "
+            "critical points and indices (modes, responses and bands: passive); "
+        )
+        + f"N_MV is the Gaussian comfort index of eq. (29).  railss {_esc(version)}.</p>",
+        '<nav><a href="#summary">Summary</a>'
+        '<a href="#parameters">Parameters</a><a href="#modes">Modes</a>'
         '<a href="#bode">Frequency responses</a><a href="#comfort">Comfort</a>'
         '<a href="#critical">Critical points</a><a href="#indices">Comfort indices</a>'
         '<a href="#bands">Band breakdown</a></nav>',
     ]
+
+
+def _summary(data) -> list[str]:
+    """Per speed and model: N_MV at the points, the maximum along x, the critical point, class."""
+    crit = {(r.model, r.speed_kmh): r for r in data.table.critical()}
+    rows = []
+    for s in data.speeds_kmh:
+        for m in data.models:
+            at = {r.point: r.N_MV for r in data.table.select(model=m) if r.speed_kmh == s}
+            c, prof = crit[(m, s)], data.profiles[(m, s)]
+            rows.append(
+                [_num(s, "g"), _txt(m), *(_num(at[p], ".3f") for p in POINT_NAMES),
+                 _num(prof.N_max, ".3f"), _num(prof.x_max, ".2f"), _txt(c.point),
+                 _txt(comfort_class(c.N_MV))]
+            )  # fmt: skip
+    loop = "" if data.controller is None else f" In closed loop: {_esc(data.controller)}."
+    return [
+        '<h2 id="summary">Summary</h2>',
+        _table("summary",
+               ["speed [km/h]", "model", *(f"N_MV {p}" for p in POINT_NAMES),
+                "max N_MV along the carbody", "at x [m]", "critical point", "comfort class"],
+               rows,
+               "N_MV (eq. 29) at the reference points, its maximum along the carbody and the "
+               "comfort class of the critical point"),
+        '<p class="note">Comfort classes on the N_MV scale (EN 12299, UIC 513): below 1 very '
+        "comfortable, 1-2 comfortable, 2-4 medium, 4-5 uncomfortable, 5 and above very "
+        f"uncomfortable.  x is measured from the front end; bogie 1 leads.{loop}</p>",
+    ]  # fmt: skip
 
 
 def _parameters(data) -> list[str]:
@@ -301,6 +337,7 @@ def report_html(data, figures: dict[str, str], version: str) -> str:
         The HTML document.
     """
     parts = _head(data, version)
+    parts += _summary(data)
     parts += _parameters(data)
     parts += _modes(data, figures)
     parts += _responses(data, figures)

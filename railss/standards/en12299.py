@@ -38,7 +38,9 @@ __all__ = [
     "EN12299_Q2",
     "EN12299_Q3",
     "EN12299_Q4",
+    "NMV_CLASSES",
     "WAB",
+    "comfort_class",
 ]
 
 # EN 12299, Wa band limit (eq. 28 of the paper)
@@ -63,3 +65,37 @@ WAB = (
     EN12299_K,
 )  # fmt: skip
 """The constants in the order of eqs. (27)-(28): f1, f2, Q1, f3, f4, Q2, f5, Q3, f6, Q4, K."""
+
+
+NMV_CLASSES = (
+    (1.0, "very comfortable"),
+    (2.0, "comfortable"),
+    (4.0, "medium"),
+    (5.0, "uncomfortable"),
+    (float("inf"), "very uncomfortable"),
+)
+"""The comfort scale of N_MV (EN 12299, UIC 513): each class up to (not including) its bound."""
+
+
+def comfort_class(n_mv: float) -> str:
+    """The comfort class of an N_MV value on the EN 12299 / UIC 513 scale.
+
+    Below 1 very comfortable, 1 to 2 comfortable, 2 to 4 medium, 4 to 5
+    uncomfortable, 5 and above very uncomfortable (a bound belongs to the
+    class above it).
+
+    Parameters
+    ----------
+    n_mv : float
+        The comfort index N_MV (eq. 29), >= 0.
+
+    Returns
+    -------
+    str
+        The class's name; ``"undefined"`` for NaN.
+    """
+    value = float(n_mv)
+    for bound, name in NMV_CLASSES:
+        if value < bound:
+            return name
+    return "undefined"  # NaN compares False with every bound
