@@ -33,7 +33,8 @@ def run(capsys, *argv):
 def _refused(capsys, argv, *needles):
     code, out, err = run(capsys, *argv)
     assert (code, out) == (2, "")
-    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.count("\n") == 1
+    assert "Traceback" not in err
     for n in needles:
         assert n in err, err
     return err
@@ -73,7 +74,8 @@ def test_repeatable_options_still_repeat(capsys):
 )
 def test_a_range_that_reads_both_ways_is_refused_with_both_readings(capsys, text, ours, theirs):
     err = _refused(capsys, ["sweep", "--param", "speed_kmh", "--range", text], "--range")
-    assert ours in err and theirs in err
+    assert ours in err
+    assert theirs in err
 
 
 @pytest.mark.parametrize("text", ["0.1:0.3:3", "1e9:1e10:5", "-0.1:0.1:3", "1:300:300", "1:2:10"])
@@ -105,9 +107,12 @@ def test_a_table1_total_and_a_lone_mass_are_noted_on_stderr(capsys):
                          "--set", "k_xc=340e3", "--set", "m_c=40000")  # fmt: skip
     assert code == 0
     notes = err.splitlines()
-    assert len(notes) == 3 and all(n.startswith("railss: note: ") for n in notes)
-    assert "4k_zc" in notes[0] and "2k_xc" in notes[1]
-    assert "m_c changed without J_c" in notes[2] and "--scale-inertia" in notes[2]
+    assert len(notes) == 3
+    assert all(n.startswith("railss: note: ") for n in notes)
+    assert "4k_zc" in notes[0]
+    assert "2k_xc" in notes[1]
+    assert "m_c changed without J_c" in notes[2]
+    assert "--scale-inertia" in notes[2]
     v = Vehicle(k_zc=2.4e6, k_xc=340e3, m_c=40000)
     assert out.splitlines()[1:] == comfort(v, 250.0).table().splitlines()  # stdout unchanged
     code, _, err = run(capsys, "comfort", "--speed", "250", "--set", "k_zc=6e5")
@@ -217,7 +222,9 @@ def test_simulate_save_mat_holds_the_npz_arrays_and_csv_units(capsys, tmp_path):
     for meta in ("x_m", "speed_kmh", "dt_s", "seed"):
         assert np.array_equal(mat[meta].ravel(), np.atleast_1d(npz[meta]))
     units = dict(zip(columns, (str(u[0]) for u in mat["units"].ravel()), strict=True))
-    assert units["t"] == "s" and units["eta[1]"] == "m" and units["a_w[front]"] == "m/s^2"
+    assert units["t"] == "s"
+    assert units["eta[1]"] == "m"
+    assert units["a_w[front]"] == "m/s^2"
     header = (tmp_path / "run.csv").read_text().splitlines()[0].split(",")
     assert header[:2] == ["t [s]", "eta[1] [m]"]
     assert "a_w[front] [m/s^2]" in header
@@ -238,7 +245,8 @@ def test_matrices_mat_file_has_the_eigenvalues_of_modes(capsys, tmp_path, model)
 
     path = tmp_path / "m.mat"
     code, out, _ = run(capsys, "matrices", "--model", model, "--set", "EI=2e9", "--out", str(path))
-    assert code == 0 and out.startswith("# railss matrices: vehicle Table 1 with EI=2e+09;")
+    assert code == 0
+    assert out.startswith("# railss matrices: vehicle Table 1 with EI=2e+09;")
     mat = loadmat(path)
     _, out, _ = run(capsys, "modes", "--model", model, "--set", "EI=2e9", "--json")
     expected = _eigs_from_modes(json.loads(out)["modes"])
@@ -278,7 +286,8 @@ def test_matrices_npz_json_and_actuators(capsys, tmp_path):
         assert np.array_equal(npz[k], np.asarray(getattr(ref, k)))
         assert np.array_equal(np.array(doc[k]), np.asarray(getattr(ref, k)))
     assert list(npz["input_names"])[-2:] == ["F_sec1", "F_sec2"] == doc["input_names"][-2:]
-    assert doc["Bfq"] and np.array(doc["Bfq"]).shape == (10, 2)
+    assert doc["Bfq"]
+    assert np.array(doc["Bfq"]).shape == (10, 2)
     assert doc["inputs"]["vehicle"] == {}
     _refused(capsys, ["matrices", "--out", str(tmp_path / "m.txt")], "--out", ".mat")
 
@@ -289,7 +298,8 @@ def test_bode_csv(capsys, tmp_path):
     path = tmp_path / "b.csv"
     code, out, _ = run(capsys, "bode", "--out", str(tmp_path / "b.png"), "--csv", str(path),
                        "--at", "front,rear", "--speed", "200")  # fmt: skip
-    assert code == 0 and out.startswith("# railss bode: vehicle Table 1; model flexible")
+    assert code == 0
+    assert out.startswith("# railss bode: vehicle Table 1; model flexible")
     lines = path.read_text().splitlines()
     assert lines[0] == "model,point,f [Hz],magnitude [(m/s^2)/m],phase [deg]"
     r = acceleration_response(Vehicle(), 200.0, model="flexible", at=["front", "rear"])

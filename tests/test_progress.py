@@ -52,7 +52,8 @@ def _run(argv: list[str], *, terminal: bool) -> tuple[int, str, str]:
 def test_bar_on_a_terminal_none_on_a_pipe(argv, desc):
     code, out_tty, err_tty = _run(argv, terminal=True)
     assert code == 0
-    assert f"{desc}:" in err_tty and "%|" in err_tty  # a tqdm bar
+    assert f"{desc}:" in err_tty
+    assert "%|" in err_tty
     code, out_pipe, err_pipe = _run(argv, terminal=False)
     assert (code, err_pipe) == (0, "")
     assert out_pipe == out_tty  # the bar never reaches stdout
