@@ -379,9 +379,9 @@ def test_cli_comfort_workers_same_json(capsys):
 
 @pytest.mark.parametrize(
     ("tty", "json_flag", "expected"),
-    [(True, False, True), (True, True, False), (False, False, False)],
+    [(True, False, True), (True, True, True), (False, False, False), (False, True, False)],
 )
-def test_cli_progress_bar_only_on_a_terminal_without_json(
+def test_cli_progress_bar_only_on_a_terminal(  # on stderr: --json on stdout is unaffected
     monkeypatch, capsys, tty, json_flag, expected
 ):
     import railss.cli.sweep as cli_sweep
