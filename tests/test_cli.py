@@ -64,7 +64,8 @@ def test_comfort_json_contract(capsys):
     assert code == 0
     rows = json.loads(out)["results"]
     assert len(rows) == 6
-    assert set(rows[0]) == {"speed_kmh", "model", "point", "x_m", "N_MV"}
+    # the keys of the table: a_w_rms and the critical flag besides N_MV
+    assert set(rows[0]) == {"speed_kmh", "model", "point", "x_m", "N_MV", "a_w_rms", "critical"}
     ref = comfort(speeds_kmh=250, models="both")
     for row, r in zip(rows, ref, strict=True):
         assert (row["model"], row["point"], row["x_m"]) == (r.model, r.point, r.x_m)
@@ -210,7 +211,8 @@ def test_comfort_index_columns(capsys):
     assert code == 0, err
     rows = json.loads(out)["results"]
     base = ["speed_kmh", "model", "point", "x_m", "N_MV"]
-    assert [list(r) for r in rows] == [[*base, "Wz", "a_w_iso2631_1", "a_w_iso2631_4", "VDV"]] * 12
+    cols = [*base, "Wz", "a_w_iso2631_1", "a_w_iso2631_4", "VDV", "a_w_rms", "critical"]
+    assert [list(r) for r in rows] == [cols] * 12
     ref = comfort(speeds_kmh=[90, 250], models="both", index="sperling,iso2631-1,iso2631-4",
                   duration=600.0)  # fmt: skip
     for row, r in zip(rows, ref, strict=True):
@@ -220,7 +222,7 @@ def test_comfort_index_columns(capsys):
             assert row[col] == pytest.approx(r.indices[name], rel=1e-12)
     code, out, _ = run(capsys, "comfort", "--speed", "90", "--index", "sperling")
     assert code == 0
-    header = out.splitlines()[0].split()
+    header = out.splitlines()[1].split()  # after the provenance line
     assert header[-2:] == ["N_MV", "Wz"]
     centre = next(line for line in out.splitlines() if "centre" in line)
     rear = next(line for line in out.splitlines() if "rear" in line)
@@ -265,7 +267,8 @@ def test_comfort_skyhook_json(capsys):
     code, out, err = run(capsys, *argv, "--skyhook", "5e4")
     assert (code, err) == (0, "")
     data = json.loads(out)
-    assert set(data) == {"results", "actuators"}
+    assert set(data) == {"inputs", "results", "actuators"}
+    assert data["inputs"]["controller"] == {"skyhook": 5e4}
     _, passive, _ = run(capsys, *argv)
     rows, ref = data["results"], json.loads(passive)["results"]
     assert [set(r) for r in rows] == [set(r) for r in ref]  # the rows keep their shape
@@ -311,7 +314,10 @@ def test_comfort_controller_file_equals_skyhook(capsys, tmp_path):
     )
     _, from_file, _ = run(capsys, "comfort", "--speed", "250", "--json", "--controller", str(f))
     _, sky, _ = run(capsys, "comfort", "--speed", "250", "--json", "--skyhook", "3e4")
-    assert json.loads(from_file) == json.loads(sky)
+    from_file, sky = json.loads(from_file), json.loads(sky)
+    assert from_file.pop("inputs")["controller"] == {"file": str(f)}
+    assert sky.pop("inputs")["controller"] == {"skyhook": 3e4}
+    assert from_file == sky
 
 
 def test_comfort_controller_with_a_carbody_actuator(capsys, tmp_path):

@@ -200,10 +200,10 @@ def test_without_dask_workers_and_scheduler_name_themselves(monkeypatch):
 
 def test_progress_bar_writes_to_stderr_only_when_asked(monkeypatch):
     buf = io.StringIO()
-    monkeypatch.setattr(engine_module.sys, "stderr", buf)
+    monkeypatch.setattr(sys, "stderr", buf)  # railss.progress writes to sys.stderr
 
     def slow(chunk):
-        time.sleep(0.6)  # past the bar's 0.5-s delay
+        time.sleep(0.05)
         return list(chunk)
 
     Engine(progress=True).map(slow, [1, 2], desc="sweep")

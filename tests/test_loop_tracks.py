@@ -261,6 +261,7 @@ def test_cli_track_file_with_skyhook(capsys):
     assert "actuators, estimate" in out
     assert main([*argv, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
+    assert data.pop("inputs")["track"] == {"file": str(TRACK_FILE)}
     ref = measured_comfort(read_track(TRACK_FILE), speeds_kmh=250.0, controller=skyhook(2e4))
     assert data == json.loads(json.dumps(ref.to_dict()))
     assert len(data["actuators"]) == 4

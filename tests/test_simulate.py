@@ -318,10 +318,10 @@ def test_cli_json(capsys, tmp_path):
     )
     assert code == 0, err
     payload = json.loads(out)
-    assert list(payload) == ["results"]
+    assert list(payload) == ["inputs", "results"]
     assert [r["point"] for r in payload["results"]] == ["front", "centre", "rear"]
-    direct = simulate(Vehicle(), 200, duration=25.0, seed=4).to_dict()
-    assert payload == direct
+    run = simulate(Vehicle(), 200, duration=25.0, seed=4)
+    assert _without_added(payload, run) == run.to_dict()
     assert plot.stat().st_size > 1000
 
 
@@ -499,7 +499,24 @@ def test_cli_track_A(capsys):
     )
     assert code == 0, err
     # the same run through the API with A = 3e-7 rad·m (eq. 23)
-    assert json.loads(out) == simulate(Vehicle(), 200, duration=21.0, track=3e-7).to_dict()
+    run = simulate(Vehicle(), 200, duration=21.0, track=3e-7)
+    payload = json.loads(out)
+    assert payload["inputs"]["track"] == 3e-7
+    assert _without_added(payload, run) == run.to_dict()
+
+
+def _without_added(payload: dict, run) -> dict:
+    """The CLI document less its provenance and the rows' a_w_rms and critical, checked."""
+    payload = dict(payload)
+    assert payload.pop("inputs")["method"] == "time domain"
+    worst = int(np.argmax(run.N_MV_time))
+    rows = []
+    for i, row in enumerate(payload["results"]):
+        row = dict(row)
+        assert row.pop("a_w_rms") == float(run.a_rms[i])
+        assert row.pop("critical") is (i == worst)
+        rows.append(row)
+    return {**payload, "results": rows}
 
 
 # ------------------------------------------------------------ --save
@@ -526,9 +543,9 @@ def test_save_npz_and_csv_round_trip(capsys, tmp_path):
     assert float(z["dt_s"]) == run.dt
     with open(tmp_path / "run.csv", encoding="utf-8") as fh:
         header = fh.readline().strip().split(",")
-    assert header == list(series)
-    assert header[:5] == ["t", "eta[1]", "eta[2]", "eta[3]", "eta[4]"]
-    assert header[5:8] == ["a[front]", "a[centre]", "a[rear]"]
+    assert [h.rpartition(" [")[0] for h in header] == list(series)  # each with its unit
+    assert header[:5] == ["t [s]", "eta[1] [m]", "eta[2] [m]", "eta[3] [m]", "eta[4] [m]"]
+    assert header[5:8] == ["a[front] [m/s^2]", "a[centre] [m/s^2]", "a[rear] [m/s^2]"]
     data = np.loadtxt(tmp_path / "run.csv", delimiter=",", skiprows=1)
     assert data.shape == (len(run.t), 14)
     for i, col in enumerate(series.values()):

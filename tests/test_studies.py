@@ -324,6 +324,7 @@ def test_cli_sweep_json_and_csv(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert err == ""  # no progress bar with --json
     doc = json.loads(out)
+    assert doc.pop("inputs")["models"] == ["flexible", "rigid"]
     assert len(doc["results"]) == 2 * 3 * 2 * 3
     api = sweep({"EI": [2e9, 4e9], "zeta_c": [0.1, 0.2, 0.3]}, speeds_kmh=250.0)
     assert doc == json.loads(api.to_json())

@@ -350,19 +350,24 @@ def test_cli_bad_track_file(tmp_path, capsys, text, line, command):
 
 def test_cli_track_names(capsys):
     # --track NAME on comfort, sweep and simulate; the aliases print today's numbers
+    def results(out, track):  # the document less its provenance, whose track is as given
+        doc = json.loads(out)
+        assert doc.pop("inputs")["track"] == track
+        return doc
+
     assert main(["comfort", "--speed", "250", "--track", "german-high", "--json"]) == 0
-    named = capsys.readouterr().out
+    named = results(capsys.readouterr().out, "german-high")
     assert main(["comfort", "--speed", "250", "--json"]) == 0
-    assert capsys.readouterr().out == named
+    assert results(capsys.readouterr().out, "poor") == named
     assert main(["comfort", "--speed", "250", "--track", "fra-3", "--json"]) == 0
     fra = json.loads(capsys.readouterr().out)["results"]
     ref = comfort(Vehicle(), 250.0, track="fra-3")
     assert [r["N_MV"] for r in fra] == [r.N_MV for r in ref.rows]
     argv = ["sweep", "--param", "EI", "--values", "3.2e9", "--speed", "250", "--json"]
     assert main([*argv, "--track", "german-low"]) == 0
-    low = capsys.readouterr().out
+    low = results(capsys.readouterr().out, "german-low")
     assert main([*argv, "--track", "good"]) == 0
-    assert capsys.readouterr().out == low
+    assert results(capsys.readouterr().out, "good") == low
     # a spectrum not of the eq. (23) form has no A: null in strict JSON, not NaN
     assert main([*argv, "--track", "fra-4"]) == 0
 

@@ -165,7 +165,26 @@ def _controller(args: argparse.Namespace):
 
 @dataclass(frozen=True)
 class Provenance:
-    """The inputs of one command's output; :meth:`header` and :meth:`inputs` show them."""
+    """The inputs of one command's output; :meth:`header` and :meth:`inputs` show them.
+
+    Parameters
+    ----------
+    command : str
+        The command's name.
+    vehicle : dict
+        The parameters that differ from Table 1 (:func:`vehicle_changes`).
+    vehicle_file : str or None
+        The ``--params`` file.
+    track : str, float, dict or None
+        A track name, the A of eq. (23), ``{"file": path}``, or None when the
+        output does not depend on a track.
+    models : tuple of str or None
+        The carbody model(s).
+    method : str or None
+        How the result was computed.
+    controller : dict or None
+        ``{"skyhook": C}``, ``{"file": path}`` or None.
+    """
 
     command: str
     vehicle: dict
@@ -176,7 +195,14 @@ class Provenance:
     controller: object
 
     def inputs(self) -> dict[str, object]:
-        """The JSON ``"inputs"`` object."""
+        """The JSON ``"inputs"`` object.
+
+        Returns
+        -------
+        dict
+            ``vehicle``, ``vehicle_file``, ``track``, ``models``, ``method``,
+            ``controller`` and ``railss_version``.
+        """
         return {
             "vehicle": dict(self.vehicle),
             "vehicle_file": self.vehicle_file,
@@ -188,7 +214,14 @@ class Provenance:
         }
 
     def header(self) -> str:
-        """The one header line of a text output (starts with ``#``)."""
+        """The one header line of a text output.
+
+        Returns
+        -------
+        str
+            ``# railss COMMAND: vehicle ...; track ...; model ...; method ...``
+            (and ``; controller ...`` with one), without a newline.
+        """
         changes = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
                             for k, v in self.vehicle.items())  # fmt: skip
         if self.vehicle_file is not None:
@@ -217,11 +250,23 @@ class Provenance:
         return f"# railss {self.command}: " + "; ".join(parts)
 
     def print(self, text: str) -> None:
-        """Print the header line, then ``text``, on stdout."""
+        """Print the header line, then ``text``, on stdout.
+
+        Parameters
+        ----------
+        text : str
+            The command's text output.
+        """
         sys.stdout.write(self.header() + "\n" + text.rstrip("\n") + "\n")
 
     def emit_json(self, payload: dict) -> None:
-        """Print ``payload`` as indented JSON with ``"inputs"`` first."""
+        """Print ``payload`` as indented JSON with ``"inputs"`` first.
+
+        Parameters
+        ----------
+        payload : dict
+            The command's JSON document.
+        """
         json.dump({"inputs": self.inputs(), **payload}, sys.stdout, indent=2)
         sys.stdout.write("\n")
 
