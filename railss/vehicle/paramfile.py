@@ -156,16 +156,15 @@ def parse_setting(text: str) -> tuple[str, float]:
     Raises
     ------
     ParameterError
-        Naming ``--set`` for a malformed text, else the parameter.
+        Naming ``--set`` for a malformed text or an unknown name, else the parameter.
     """
     name, sep, raw = text.partition("=")
     name = name.strip()
     if not sep or not name:
         raise ParameterError("--set", text, "must have the form NAME=VALUE")
     if name not in PARAMETER_NAMES and name not in KNOBS:
-        raise ParameterError(
-            name, raw, f"is not a parameter; known: {', '.join((*PARAMETER_NAMES, *KNOBS))}"
-        )
+        known = ", ".join((*PARAMETER_NAMES, *KNOBS))
+        raise ParameterError("--set", text, f"{name!r} is not a parameter; known: {known}")
     try:
         value = float(raw)
     except ValueError:
