@@ -3,8 +3,15 @@
 The stored copies in tests/data/cli were written by ``railss`` before the stages
 were prepared once and handed down (the prepared model of railss.model.prepared);
 any change of a number, a digit or a space in these outputs fails here.
+
+The only permitted differences are the provenance railss adds to every output:
+the one header line that starts every text output, the top-level ``"inputs"``
+object of every JSON output, and the ``"a_w_rms"`` and ``"critical"`` keys of
+the comfort rows (what the table shows besides N_MV).  The test takes exactly
+those away, checks them, and compares the rest byte for byte.
 """
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -38,4 +45,19 @@ def test_output_is_byte_for_byte_the_stored_copy(command):
     )
     assert run.returncode == 0, run.stderr.decode()
     assert run.stderr == b""
-    assert run.stdout == _stored(command).read_bytes()
+    stored = _stored(command).read_bytes()
+    name = command.split()[0]
+    if "--json" not in command:
+        header, _, rest = run.stdout.partition(b"\n")
+        assert header.startswith(f"# railss {name}: vehicle Table 1;".encode())
+        assert rest == stored
+        return
+    doc = json.loads(run.stdout)
+    inputs = doc.pop("inputs")
+    assert inputs["vehicle"] == {}
+    assert inputs["controller"] is None
+    if name == "comfort":  # what the table shows: a_w_rms and the critical flag
+        for row in doc["results"]:
+            assert isinstance(row.pop("a_w_rms"), float)
+            assert isinstance(row.pop("critical"), bool)
+    assert (json.dumps(doc, indent=2) + "\n").encode() == stored
