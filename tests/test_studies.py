@@ -324,6 +324,7 @@ def test_cli_sweep_json_and_csv(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert err == ""  # no progress bar with --json
     doc = json.loads(out)
+    assert doc.pop("inputs")["models"] == ["flexible", "rigid"]
     assert len(doc["results"]) == 2 * 3 * 2 * 3
     api = sweep({"EI": [2e9, 4e9], "zeta_c": [0.1, 0.2, 0.3]}, speeds_kmh=250.0)
     assert doc == json.loads(api.to_json())
@@ -379,9 +380,9 @@ def test_cli_comfort_workers_same_json(capsys):
 
 @pytest.mark.parametrize(
     ("tty", "json_flag", "expected"),
-    [(True, False, True), (True, True, False), (False, False, False)],
+    [(True, False, True), (True, True, True), (False, False, False), (False, True, False)],
 )
-def test_cli_progress_bar_only_on_a_terminal_without_json(
+def test_cli_progress_bar_only_on_a_terminal(  # on stderr: --json on stdout is unaffected
     monkeypatch, capsys, tty, json_flag, expected
 ):
     import railss.cli.sweep as cli_sweep

@@ -15,7 +15,6 @@ from .common import (
     add_speed_option,
     add_track_options,
     add_vehicle_options,
-    emit_json,
     engine_from,
     option_names,
     point_arguments,
@@ -29,6 +28,7 @@ from .controller import (
     add_controller_options,
     controller_argument,
 )
+from .provenance import provenance
 
 HELP = (
     "comfort index N_MV (and Wz, ISO 2631 a_w, VDV) at points of the carbody, per speed and model"
@@ -106,11 +106,19 @@ def _run_track_file(args: argparse.Namespace, speeds, at, xs) -> int:
         result = measured_comfort(
             track, vehicle, speeds, models=args.model, at=at, x=xs, controller=K
         )
+    prov = provenance(args, vehicle, "comfort", models=args.model, method="covariance+integral")
     if args.json:
-        emit_json(result.to_dict())
+        prov.emit_json(result.to_dict())
     else:
-        print(result.table())
+        prov.print(result.table())
     return 0
+
+
+def _method(track, method: str) -> str:
+    """The method used: a spectrum not of the eq. (23) form takes the integral."""
+    from ..track.standard import track_spectrum
+
+    return "integral" if track_spectrum(track).method == "integral" else method
 
 
 def run(args: argparse.Namespace) -> int:
@@ -150,10 +158,21 @@ def run(args: argparse.Namespace) -> int:
             gradient=args.gradient,
             **extra,
         )
+    prov = provenance(args, vehicle, "comfort", models=args.model, method=_method(A, args.method))
     if args.json:
         keys = ("speed_kmh", "model", "point", "x_m", "N_MV", *result.columns[6:])
         data = result.to_dict()
-        payload = {"results": [{k: row[k] for k in keys} for row in data["results"]]}
+        critical = {id(r) for r in result.critical()}
+        payload = {
+            "results": [
+                {
+                    **{k: row[k] for k in keys},
+                    "a_w_rms": row["a_w_rms"],
+                    "critical": id(r) in critical,
+                }
+                for r, row in zip(result.rows, data["results"], strict=True)
+            ]
+        }
         if args.gradient is not None:
             for out, row in zip(payload["results"], data["results"], strict=True):
                 out["gradient"] = row["gradient"]
@@ -162,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
         for key in ("suspension", "profile"):
             if getattr(args, key):
                 payload[key] = data.get(key, [])
-        emit_json(payload)
+        prov.emit_json(payload)
     else:
-        print(result.table())
+        prov.print(result.table())
     return 0
