@@ -1,4 +1,8 @@
-"""A speed-scheduled LQG over the operating envelope, against passive and the best skyhook.
+"""
+A speed-scheduled LQG over the operating envelope
+=================================================
+
+A speed-scheduled LQG over the operating envelope, against passive and the best skyhook.
 
 Table 1 on the poor track, 2 kN r.m.s. budget for the busier secondary
 actuator, the exact closed loop (axle delays exact).  For each speed it
