@@ -1,11 +1,12 @@
-"""Execution of chunked work: serially, on a concurrent.futures executor or on Dask.
+"""Execution of chunked work: serially, on local forked workers, an executor or Dask.
 
 One immutable options object, :class:`Engine`, says where work runs.  Its
 :meth:`Engine.map` splits a sequence of items into chunks, applies one
-function to each chunk (serially, through any
-:class:`concurrent.futures.Executor`, or on a Dask cluster, the optional
-``railss[dask]`` extra), shows a tqdm progress bar on request, and returns the
-chunk results in the order of the items, whatever order the workers finish in.
+function to each chunk (serially, on worker processes forked from this one
+(:mod:`railss.forkpool`), through any :class:`concurrent.futures.Executor`,
+or on a Dask cluster, the optional ``railss[dask]`` extra), shows a tqdm
+progress bar on request, and returns the chunk results in the order of the
+items, whatever order the workers finish in.
 
 The functions shipped to workers must be importable module-level functions,
 and their arguments picklable, when the workers are processes.
@@ -18,15 +19,20 @@ import logging
 import math
 import os
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import InputError
+from .forkpool import fork_available, fork_pool, run_forked
 from .progress import progress_bar
 
+LOCAL = ("fork", "dask")
+"""How :class:`Engine` runs local workers: forked from this process, or a local Dask cluster."""
+
 __all__ = [
+    "LOCAL",
     "Engine",
     "dask_executor",
     "max_workers",
@@ -97,13 +103,15 @@ class Engine:
     Parameters
     ----------
     workers : int, optional
-        Start a local Dask cluster (``distributed.LocalCluster``) with this
-        many single-threaded workers for each :meth:`map`.
+        Run each :meth:`map` on this many local single-threaded workers:
+        processes forked from this one (``local="fork"``, the default where
+        the platform can fork; a run of one chunk stays in this process), or
+        a local Dask cluster (``local="dask"``, ``distributed.LocalCluster``).
     scheduler : str, optional
         Connect to the Dask scheduler at this address (its workers need
         railss installed).
     processes : bool
-        Local Dask workers as processes (default) or threads.
+        Local workers as processes (default) or threads.
     executor : concurrent.futures.Executor, optional
         Run the chunks on this executor (for instance a ``ProcessPoolExecutor``
         or a Dask ``client.get_executor()``); it is not shut down.
@@ -112,12 +120,16 @@ class Engine:
         items in parallel (within 16-8192), 1024 serially.
     progress : bool
         Show a tqdm progress bar on stderr (:func:`railss.progress.progress_bar`).
+    local : {'fork', 'dask'}
+        How ``workers`` run (see above); ``fork`` where the platform cannot
+        fork means ``dask``.
 
     Raises
     ------
     InputError
         For a bad value, two of ``executor``, ``workers`` and ``scheduler``,
-        or ``workers``/``scheduler`` without Dask installed.
+        or a Dask cluster (``scheduler``, ``workers`` with ``local="dask"``)
+        without Dask installed.
     """
 
     workers: int | None = None
@@ -126,6 +138,7 @@ class Engine:
     executor: Executor | None = None
     chunk_size: int | None = None
     progress: bool = False
+    local: str = "fork"
 
     def __post_init__(self) -> None:
         given = [
@@ -148,7 +161,8 @@ class Engine:
                 raise InputError(
                     "workers", self.workers, f"must be at most {limit} (4 per CPU core here)"
                 )
-            require_dask("workers", self.workers)
+            if not (self._forks or self._threads):  # a local Dask cluster
+                require_dask("workers", self.workers)
         if self.scheduler is not None:
             if not isinstance(self.scheduler, str) or not self.scheduler.strip():
                 raise InputError(
@@ -160,6 +174,19 @@ class Engine:
         for name in ("processes", "progress"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(name, getattr(self, name), "must be True or False")
+        if self.local not in LOCAL:
+            raise InputError("local", self.local, f"must be one of {', '.join(LOCAL)}")
+
+    @property
+    def _forks(self) -> bool:
+        """Whether ``workers`` are processes forked from this one."""
+        forks = self.local == "fork" and self.processes and fork_available()
+        return self.workers is not None and forks
+
+    @property
+    def _threads(self) -> bool:
+        """Whether ``workers`` are threads of this process (a thread pool, no Dask)."""
+        return self.workers is not None and self.local == "fork" and not self.processes
 
     @property
     def parallel(self) -> bool:
@@ -258,6 +285,11 @@ class Engine:
             ran them.  An exception raised by ``func`` is raised here.
         """
         chunks = self.chunks(items, align, cost)
+        if self._forks and len(chunks) > 1:  # the pool forked before a bar's thread starts
+            with fork_pool(min(self.workers, len(chunks))) as pool:
+                bar = progress_bar(len(items), enabled=self.progress, desc=desc, unit=unit)
+                with bar:
+                    return run_forked(pool, func, args, chunks, bar.update)
         bar = progress_bar(len(items), enabled=self.progress, desc=desc, unit=unit)
         with self._executor() as executor, bar:
             if executor is None:
@@ -274,8 +306,11 @@ class Engine:
 
     @contextlib.contextmanager
     def _executor(self) -> Iterator[Executor | None]:
-        if self.workers is None and self.scheduler is None:
+        if self._forks or (self.workers is None and self.scheduler is None):
             yield self.executor
+        elif self._threads:
+            with ThreadPoolExecutor(int(self.workers)) as ex:
+                yield ex
         else:
             with dask_executor(self.workers, self.scheduler, processes=self.processes) as ex:
                 yield ex

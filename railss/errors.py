@@ -15,7 +15,23 @@ __all__ = ["InputError", "ParameterError", "ParameterFileError", "RailssError"]
 
 
 class RailssError(ValueError):
-    """Base class of every input error raised by railss."""
+    """Base class of every input error raised by railss.
+
+    Picklable whatever the subclass's signature (its message and attributes
+    are restored as they are), so that an error raised in a worker process
+    reaches the caller whole.
+    """
+
+    def __reduce__(self):
+        return _restore, (type(self), self.args, dict(self.__dict__))
+
+
+def _restore(cls: type, args: tuple, state: dict) -> RailssError:
+    """An error of ``cls`` with its message ``args`` and attributes ``state``, unpickled."""
+    exc = cls.__new__(cls, *args)
+    exc.args = args
+    exc.__dict__.update(state)
+    return exc
 
 
 class InputError(RailssError):

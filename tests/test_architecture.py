@@ -19,7 +19,8 @@ import railss
 # stage of each module, in pipeline order (docs/architecture.rst); a package's
 # modules are listed in the order they may import each other
 STAGES = [
-    ("errors", "realvalue", "progress", "engine", "io.inputfile", "io.output", "io.figure"),
+    ("errors", "realvalue", "progress", "forkpool", "engine"),
+    ("io.inputfile", "io.output", "io.figure"),
     ("vehicle.beam", "vehicle.modaldata"),
     ("vehicle.params", "vehicle.argument", "vehicle.paramfile"),
     ("vehicle.carbody",),

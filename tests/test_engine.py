@@ -119,7 +119,7 @@ def test_errors_in_a_chunk_are_raised():
 
 def test_dask_local_cluster_agrees_with_serial():
     pytest.importorskip("distributed")
-    engine = Engine(workers=2, processes=False, chunk_size=3)
+    engine = Engine(workers=2, processes=False, chunk_size=3, local="dask")
     assert engine.parallel
     assert engine.map(_squares, ITEMS, args=(100,)) == EXPECTED
 
@@ -192,10 +192,37 @@ def test_engine_options_are_validated(kwargs, needle):
 def test_without_dask_workers_and_scheduler_name_themselves(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(InputError, match=r"workers = 2: needs Dask.*railss\[dask\]"):
-        Engine(workers=2)
+        Engine(workers=2, local="dask")
     with pytest.raises(InputError, match="scheduler"):
         Engine(scheduler="tcp://localhost:8786")
     assert Engine().map(_squares, [1, 2], args=(0,)) == [[1, 4]]  # serial needs no Dask
+    # local workers forked from this process (or threads) need no Dask either
+    assert Engine(workers=2, chunk_size=3).map(_squares, ITEMS, args=(100,)) == EXPECTED
+    assert Engine(workers=2, processes=False, chunk_size=3).map(_squares, ITEMS, args=(100,)) == (
+        EXPECTED
+    )
+
+
+def _pid_and_squares(chunk):
+    return os.getpid(), [v * v for v in chunk]
+
+
+@pytest.mark.skipif(not engine_module.fork_available(), reason="needs fork")
+def test_forked_workers_run_the_chunks_and_leave_nothing_behind():
+    import multiprocessing
+
+    out = Engine(workers=2, chunk_size=2).map(_pid_and_squares, ITEMS)
+    assert [v for _, chunk in out for v in chunk] == [v * v for v in ITEMS]
+    pids = {pid for pid, _ in out}
+    assert os.getpid() not in pids  # ran in other processes
+    assert 1 <= len(pids) <= 2  # at most the two workers
+    # one chunk: run here, nothing forked
+    assert Engine(workers=2).map(_pid_and_squares, [1, 2]) == [(os.getpid(), [1, 4])]
+    with pytest.raises(InputError, match="item = 3: is refused"):
+        Engine(workers=2, chunk_size=2).map(_fails_on_three, ITEMS)
+    assert multiprocessing.active_children() == []  # every worker joined
+    with pytest.raises(InputError, match="local = 'threads': must be one of fork, dask"):
+        Engine(workers=2, local="threads")
 
 
 def test_progress_bar_writes_to_stderr_only_when_asked(monkeypatch):
@@ -212,3 +239,20 @@ def test_progress_bar_writes_to_stderr_only_when_asked(monkeypatch):
     buf.seek(0)
     Engine().map(slow, [1, 2], desc="sweep")
     assert buf.getvalue() == ""
+
+
+class _Unpicklable(Exception):
+    def __init__(self, a, b):
+        super().__init__(f"{a} {b}")
+
+
+def _fails_unpicklably(chunk):
+    raise _Unpicklable("no", "way back")
+
+
+@pytest.mark.skipif(not engine_module.fork_available(), reason="needs fork")
+def test_an_error_that_cannot_be_pickled_still_comes_back():
+    # the exception cannot be rebuilt from its args: the worker sends its description (with
+    # distributed imported, tblib may teach pickle to carry it whole); either way no hang
+    with pytest.raises((RuntimeError, _Unpicklable), match="no way back"):
+        Engine(workers=2, chunk_size=2).map(_fails_unpicklably, ITEMS)

@@ -74,7 +74,7 @@ def option_names(options: Mapping[str, str]) -> Iterator[None]:
 
 
 def add_engine_options(parser: argparse.ArgumentParser) -> None:
-    """``--workers N`` | ``--scheduler ADDRESS`` (Dask distributed, the ``railss[dask]`` extra).
+    """``--workers N`` (forked local processes) | ``--scheduler ADDRESS`` (a Dask cluster).
 
     Parameters
     ----------
@@ -86,7 +86,7 @@ def add_engine_options(parser: argparse.ArgumentParser) -> None:
         "--workers",
         metavar="N",
         type=int,
-        help="run on a local Dask cluster with N worker processes",
+        help="run on N local worker processes, forked from this one",
     )
     engine.add_argument(
         "--scheduler",
