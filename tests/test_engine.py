@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import io
+import json
 import os
 import sys
 import threading
@@ -256,3 +257,28 @@ def test_an_error_that_cannot_be_pickled_still_comes_back():
     # distributed imported, tblib may teach pickle to carry it whole); either way no hang
     with pytest.raises((RuntimeError, _Unpicklable), match="no way back"):
         Engine(workers=2, chunk_size=2).map(_fails_unpicklably, ITEMS)
+
+
+def test_forked_workers_give_the_serial_outputs_byte_for_byte(tmp_path):
+    # the command of the throughput figures, smaller: 600 cases are two chunks (of 512 and 88)
+    from railss.cli.main import main
+
+    argv = ["sweep", "--param", "EI", "--range", "1e9:1e10:600", "--speed", "250"]
+    argv += ["--model", "flexible"]
+    assert main([*argv, "--csv", str(tmp_path / "serial.csv")]) == 0
+    assert main([*argv, "--csv", str(tmp_path / "forked.csv"), "--workers", "2"]) == 0
+    serial = (tmp_path / "serial.csv").read_bytes()
+    assert serial.count(b"\n") == 1 + 600 * 3  # header, one row per case and point
+    assert (tmp_path / "forked.csv").read_bytes() == serial
+    # comfort: the (model, speed) pairs in chunks of 3 on the forked workers
+    speeds = [20.0, 55.0, 90.0, 160.0, 250.0, 330.0, 410.0]
+    serial = comfort(speeds_kmh=speeds, models="both", index="nmv,sperling")
+    forked = comfort(
+        speeds_kmh=speeds,
+        models="both",
+        index="nmv,sperling",
+        engine=Engine(workers=2, chunk_size=3),
+    )
+    assert json.dumps(forked.to_dict()) == json.dumps(serial.to_dict())
+    assert forked.rows == serial.rows
+    assert forked.table() == serial.table()

@@ -237,3 +237,58 @@ def test_signal_after_the_run_changes_nothing(tmp_path, sig):
     assert "Traceback" not in proc.stderr
     assert proc.stdout == ""
     assert len(proc.stderr.splitlines()) == 1
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+    except OSError:
+        return []
+    return [int(p) for p in text.split()]
+
+
+def _alive(pid: int) -> bool:
+    """A process that still runs (a zombie that waits to be reaped does not count)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(
+    not Path("/proc/self/task").exists(), reason="needs /proc to see the worker processes"
+)
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT-group"])
+def test_sweep_with_forked_workers_interrupted(tmp_path, sig):
+    # SIGTERM to railss alone (a job manager), SIGINT to the whole group (Ctrl-C in a
+    # terminal): one stderr line, the old table kept, no temporary file, no worker left
+    target = tmp_path / "s.csv"
+    target.write_text("old table\n")
+    argv = ["sweep", "--param", "EI", "--range", "1e9:1e10:40000", "--speed", "250"]
+    argv += ["--model", "flexible", "--workers", "2", "--csv", "s.csv"]
+    env = {**os.environ, "PYTHONWARNINGS": "error"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "railss.cli.main", *argv],
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, as a terminal's job
+    )
+    deadline = time.monotonic() + 120
+    while len(_children(proc.pid)) < 2 and proc.poll() is None:
+        assert time.monotonic() < deadline, "no workers started"
+        time.sleep(0.005)
+    workers = _children(proc.pid)
+    time.sleep(0.2)  # the workers busy with their chunks
+    if sig == signal.SIGINT:
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
+    out, err = proc.communicate(timeout=120)
+    assert _check_status(proc.returncode, out, err, sig)  # interrupted, cleanly
+    assert target.read_text() == "old table\n"
+    assert _debris(tmp_path) == []
+    assert not [pid for pid in workers if _alive(pid)]
