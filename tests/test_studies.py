@@ -279,15 +279,18 @@ def test_without_dask_the_options_name_themselves(monkeypatch, capsys):
         require_dask("workers", 2)
     with pytest.raises(InputError, match="scheduler"):
         Engine(scheduler="tcp://localhost:8786")
-    assert main(["sweep", "--speed", "100", "--workers", "2"]) == 2
+    assert main(["sweep", "--speed", "100", "--scheduler", "tcp://h:1"]) == 2
     out, err = capsys.readouterr()
     assert out == ""
-    assert "--workers" in err
+    assert "--scheduler" in err
     assert "railss[dask]" in err
     assert main(["comfort", "--speed", "100", "--scheduler", "tcp://h:1"]) == 2
     out, err = capsys.readouterr()
     assert out == ""
     assert "--scheduler" in err
+    # local workers are forked from this process: no Dask needed
+    assert main(["sweep", "--speed", "100", "--workers", "2"]) == 0
+    assert "N_MV" in capsys.readouterr().out
 
 
 def test_comfort_on_an_engine_equals_comfort():

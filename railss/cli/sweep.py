@@ -339,8 +339,8 @@ def run(args: argparse.Namespace) -> int:
             ]
         prov.emit_json(data)
     elif args.csv is not None:
-        n_cases = len(result.cases)
-        prov.print(f"{len(result.rows)} rows ({n_cases} cases) written to {args.csv}")
+        n_cases = len(result.grid)  # counted from the arrays: no row object is built
+        prov.print(f"{len(result)} rows ({n_cases} cases) written to {args.csv}")
     else:
         prov.print(result.table(failures=False))
     summary = result.failure_summary()

@@ -202,6 +202,24 @@ def _cell(value):
     return repr(value) if isinstance(value, float) else value
 
 
+def _cells(column: tuple) -> list:
+    """The CSV cells of one column: :func:`_cell` of each value, each distinct float once.
+
+    The settings, the speed, the track and the positions repeat down a study's
+    column, and ``repr`` of a float is most of the cost of the CSV text.
+    """
+    if not all(type(v) is float for v in column):
+        return [_cell(v) for v in column]
+    distinct = set(column)
+    if 2 * len(distinct) > len(column):
+        return ["" if v != v else repr(v) for v in column]
+    text = {v: "" if v != v else repr(v) for v in distinct}
+    try:
+        return [text[v] for v in column]
+    except KeyError:  # a NaN that is not the one object math.nan
+        return ["" if v != v else repr(v) for v in column]
+
+
 def study_csv(columns, rows) -> str:
     """The long table as CSV: full precision, empty cells for NaN and None.
 
@@ -220,7 +238,8 @@ def study_csv(columns, rows) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(columns)
-    w.writerows([_cell(x) for x in row] for row in rows)
+    columns = [_cells(c) for c in zip(*rows, strict=True)]  # column by column
+    w.writerows(zip(*columns, strict=True))
     return buf.getvalue()
 
 
