@@ -129,9 +129,7 @@ def main() -> None:
         f"(the machine gives {2 * t_serial / max(both):.2f} of 2 cores)"
     )
     same = identical(forked, serial) and identical(dask, serial)
-    print(
-        f"forked and Dask results identical to serial (rows, CSV bytes): {'yes' if same else 'NO'}"
-    )
+    print(f"forked and Dask results identical to serial (rows, CSV): {'yes' if same else 'NO'}")
     crossover()
     speeds = np.linspace(20.0, 300.0, 250)
     fixed = {"EI": np.linspace(1.5e9, 9.5e9, 40)}
