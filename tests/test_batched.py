@@ -9,7 +9,6 @@ from railss.covariance.profile import _shape_rows
 from railss.covariance.spectral import (
     _GAP,
     _min_gap,
-    axle_offsets,
     covariance_residue,
     spectral_model,
 )
@@ -17,6 +16,7 @@ from railss.covariance.tables import _PAIR_J, _PAIR_K, _PAIR_LAG
 from railss.model.eom import carbody_shape, model_bending
 from railss.ride.comfort_index import comfort
 from railss.ride.comfort_profile import profile_from_covariance, profile_max
+from railss.track.excitation import axle_offsets
 from railss.track.spectra import OMEGA_C, OMEGA_R
 from railss.vehicle.beam import beam_modes
 from railss.vehicle.params import Vehicle

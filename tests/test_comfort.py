@@ -65,6 +65,34 @@ def test_lyapunov_form_agrees(kmh):
         assert np.max(np.abs(a - b) / d) < 1e-9
 
 
+@pytest.mark.parametrize("kmh", [0.5, 2.0])
+def test_lyapunov_form_against_integral_at_low_speed(kmh):
+    # the reference is the direct integral (independent of both exact forms);
+    # at low speed the displacement-driven chain lost seven digits to the
+    # quasi-static following of the slow track (1.3e-7 at 2 km/h)
+    from railss.covariance.spectral import covariance_lyapunov
+
+    v = perturbed_vehicle(5)
+    sm = spectral_model(v, "flexible")
+    ref, err = covariance_integral(sm, kmh / 3.6, 1.08e-6, rtol=1e-11)
+    lyap = covariance_lyapunov(sm, kmh / 3.6, 1.08e-6)
+    d = np.sqrt(np.outer(np.diag(ref), np.diag(ref)))
+    assert err < 1e-12
+    assert np.max(np.abs(lyap - ref) / d) < 1e-9
+
+
+def test_acceleration_response_has_a_double_zero_at_rest():
+    # the Lyapunov chain feeds the vehicle the track's acceleration, which is
+    # exact because G(0) = G'(0) = 0: a constant or ramp track displacement
+    # leaves the carbody unaccelerated
+    sm = spectral_model(perturbed_vehicle(3), "flexible")
+    A, B, C, D = sm.state_space
+    G0 = D - C @ np.linalg.solve(A, B)
+    G1 = -C @ np.linalg.solve(A, np.linalg.solve(A, B))
+    assert np.max(np.abs(G0)) < 1e-12 * np.max(np.abs(D))
+    assert np.max(np.abs(G1)) < 1e-12 * np.max(np.abs(D))
+
+
 def test_integral_error_estimate_holds_at_low_speed():
     v = Vehicle()
     sm = spectral_model(v, "flexible")

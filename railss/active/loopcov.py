@@ -44,9 +44,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..covariance.batched import rowwise_product
-from ..covariance.spectral import SpectralModel, _min_gap, _pair_lags, lagged_lyapunov
+from ..covariance.lyapunov import _pair_lags, acceleration_chain, lagged_lyapunov
+from ..covariance.spectral import SpectralModel, _min_gap
 from ..errors import InputError
-from ..standards.weighting import wab_abcd, wab_poles_residues
+from ..standards.weighting import wab_poles_residues
 from ..track.excitation import axle_offsets, closed_loop_track, shaping_factor, shaping_matrices
 from .closedloop import ClosedLoop, loop_response
 from .loopint import loop_integral, loop_integrals
@@ -276,26 +277,21 @@ def _residue_one(cl: ClosedLoop, V: float, track) -> np.ndarray:
 
 def _chain_block(cl: ClosedLoop, V: float, track, weighted: bool) -> np.ndarray:
     """Lyapunov form: shaping filter → (Wa·Wb →) one closed-loop copy per axle."""
-    C, D = (cl.C_acc, cl.D_acc) if weighted else (cl.C_aux, cl.D_aux)
+    if weighted:  # the weighted accelerations: the chain fed the track's acceleration
+        B_e = cl.B[:, :4] + cl.A @ cl.B[:, 4:8]  # the track velocity folded in
+        chain = acceleration_chain(track, V, cl.standard, cl.A, B_e, cl.C_acc)
+        return lagged_lyapunov(cl.vehicle, V, *chain, rescale=True)
+    C, D = cl.C_aux, cl.D_aux
     Af, Bf = shaping_matrices(track, V)  # states (eta, eta'), no feedthrough
     nv, m = cl.A.shape[0], C.shape[0]
-    Aw, Bw, Cw, _ = wab_abcd(cl.standard) if weighted else (np.zeros((0, 0)),) * 4
-    nw = Aw.shape[0]
-    n = 2 + nw + 4 * nv
+    n = 2 + 4 * nv
     Abig = np.zeros((n, n))
     Abig[:2, :2] = Af
     xi, xi_dot = np.zeros(n), np.zeros(n)
-    if weighted:  # xi = Wab eta, xi' = Cw (Aw xw + Bw eta): both states of the chain
-        Abig[2 : 2 + nw, 2 : 2 + nw] = Aw
-        Abig[2 : 2 + nw, 0:1] = Bw
-        xi[2 : 2 + nw] = Cw[0]
-        xi_dot[2 : 2 + nw] = Cw[0] @ Aw
-        xi_dot[0] = (Cw @ Bw)[0, 0]
-    else:
-        xi[0], xi_dot[1] = 1.0, 1.0
+    xi[0], xi_dot[1] = 1.0, 1.0
     Cs = []
     for j in range(4):
-        sl = slice(2 + nw + j * nv, 2 + nw + (j + 1) * nv)
+        sl = slice(2 + j * nv, 2 + (j + 1) * nv)
         Abig[sl, sl] = cl.A
         Abig[sl, :] += np.outer(cl.B[:, j], xi) + np.outer(cl.B[:, 4 + j], xi_dot)
         Cj = np.zeros((m, n))
