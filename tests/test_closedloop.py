@@ -299,3 +299,37 @@ def test_simulation_in_closed_loop_agrees_with_spectral():
     assert run.N_MV_spectral[0] != pytest.approx(passive.rows[0].N_MV, rel=1e-3)
     with pytest.raises(InputError, match="feedthrough"):
         simulate(Vehicle(), 200, duration=60.0, controller=dynamic_controller(scale=0.5))
+
+
+# ------------------------------------------------------- nearly singular loops
+def _self_cancelling_gain(eps):
+    # a static gain acc_x13p2 -> F_x13p2 with 1 - D_K D_F = eps; D_F, the
+    # plant's feedthrough from the force to the acceleration at its own point
+    from railss.active.plant import plant_matrices
+
+    pm = plant_matrices(None, "flexible", x=[13.2], actuators_x=[13.2], n_bending=2)
+    DF = pm.select(outputs=["acc_x13p2"]).D[0, 8 + pm.inputs[8:].index("F_x13p2")]
+    return ct.ss([], [], [], [[(1 - eps) / DF]], inputs=["acc_x13p2"], outputs=["F_x13p2"])
+
+
+@pytest.mark.parametrize("eps", [1e-3, 2e-5])
+def test_nearly_singular_loop_accepted_within_the_threshold_is_exact(eps):
+    # condition numbers 1e3 and 5e4 (<= LOOP_COND_MAX): the covariance against
+    # the direct integral, the independent route, to 1e-8
+    K = _self_cancelling_gain(eps)
+    a = comfort(None, 250, at="centre", controller=K, models="flexible")
+    b = comfort(None, 250, at="centre", controller=K, models="flexible", method="integral")
+    assert pytest.approx(b.rows[0].N_MV, rel=1e-8) == a.rows[0].N_MV
+
+
+@pytest.mark.parametrize("eps", [1e-6, 1e-8, 1e-11])
+def test_nearly_singular_loop_is_refused(eps):
+    # at 1e-11 the covariance once gave N_MV = 10.13 against 1.0006 by the integral
+    with pytest.raises(InputError, match=r"nearly singular \(condition number"):
+        closed_loop(None, "flexible", _self_cancelling_gain(eps))
+
+
+def test_integrator_refusal_states_the_tolerance():
+    K = ct.ss([[0.0]], [[1.0]], [[-1e3]], [[0.0]], inputs=["v_pivot1"], outputs=["F_sec1"])
+    with pytest.raises(InputError, match=r"Re s < -1e-12·max\(\|s\|, 1 rad/s\)"):
+        closed_loop(None, "flexible", K)

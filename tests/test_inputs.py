@@ -236,3 +236,76 @@ def test_as_speeds_takes_iterables_and_refuses_the_rest():
 )  # fmt: skip
 def test_numeric_options_are_input_errors(argv, fragments, workdir):
     _assert_input_error(_railss(*argv, cwd=workdir), *fragments)
+
+
+# ------------------------------------------------ controller, track and index inputs (round 3)
+def _controller_text(d_entry: str) -> str:
+    # a static gain, v_pivot1 -> F_sec1, with the given JSON text as its only entry
+    return (
+        '{"A": [], "B": [], "C": [], "D": [[' + d_entry + "]], "
+        '"inputs": ["v_pivot1"], "outputs": ["F_sec1"]}'
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        (_controller_text("9" * 400), "finite"),  # once OverflowError, exit 1
+        (_controller_text("9" * 5000), "finite"),  # once the int-string limit, exit 1
+        (_controller_text("1e400"), "finite"),
+        ('{"A": ' + "[" * 100000 + "]" * 100000 + "}", "too deeply"),  # once RecursionError
+    ],
+    ids=["int400", "int5000", "exp400", "nested"],
+)
+@pytest.mark.parametrize("command", ["comfort", "simulate"])
+def test_controller_file_numbers_and_nesting(tmp_path, workdir, text, fragment, command):
+    path = tmp_path / "k.json"
+    path.write_text(text)
+    proc = _railss(command, "--speed", "100", "--controller", path, cwd=workdir)
+    _assert_input_error(proc, "--controller", fragment)
+
+
+def test_vdv_duration_is_bounded_so_the_result_is_finite(workdir):
+    # (3T)^(1/4) overflowed at T = 1e308 and "VDV": Infinity was written as JSON
+    proc = _railss("comfort", "--speed", "100", "--index", "vdv", "--duration", "1e308",
+                   "--json", cwd=workdir)  # fmt: skip
+    _assert_input_error(proc, "--duration", "1e+09")
+    ok = _railss("comfort", "--speed", "100", "--index", "vdv", "--duration", "1e9", "--json",
+                 cwd=workdir)  # fmt: skip
+    assert ok.returncode == 0, ok.stderr
+    json.loads(ok.stdout, parse_constant=lambda c: pytest.fail(f"non-standard JSON {c}"))
+
+
+def test_json_output_is_strict():
+    from railss.io.output import json_text
+
+    assert json.loads(json_text({"a": 1.5})) == {"a": 1.5}
+    for bad in (float("inf"), float("nan")):
+        with pytest.raises(ValueError, match="not JSON compliant"):
+            json_text({"VDV": bad})
+
+
+@pytest.mark.parametrize("value", ["0.001", "0"])
+def test_constant_track_record_is_refused_naming_the_file(tmp_path, workdir, value):
+    # once "Omega = 0: the fit needs at least 6 positive bins" and a RuntimeWarning
+    path = tmp_path / "flat.csv"
+    path.write_text("x,eta\n" + "".join(f"{i * 0.25},{value}\n" for i in range(20000)))
+    for argv, name in (
+        (("track", path), "FILE"),
+        (("comfort", "--speed", "100", "--track-file", path), "--track-file"),
+    ):
+        proc = _railss(*argv, cwd=workdir)
+        _assert_input_error(proc, name, str(path), "no usable spectrum")
+
+
+def test_railss_track_blames_its_argument(tmp_path, workdir):
+    # a record too short for a spectrum once blamed --track-file under `railss track FILE`
+    path = tmp_path / "short.csv"
+    rng = np.random.default_rng(1)
+    path.write_text(
+        "x,eta\n"
+        + "".join(f"{i * 0.25},{e}\n" for i, e in enumerate(1e-3 * rng.standard_normal(120)))
+    )
+    proc = _railss("track", path, cwd=workdir)
+    _assert_input_error(proc, "FILE")
+    assert "--track-file" not in proc.stderr

@@ -671,3 +671,39 @@ def test_simulation_steps_are_refused_before_they_are_allocated(tmp_path):
     assert done.returncode == 2
     assert done.stderr.startswith("railss: error: --duration = ")
     COUNTS["subprocess"] += 1
+
+
+# ---------------------------------------------- controller files: numbers and nesting
+_JSON_NUMBER = st.one_of(
+    st.integers(min_value=-(10**600), max_value=10**600).map(str),
+    st.builds(lambda m, e: f"{m}e{e}", st.integers(-9, 9), st.integers(-400, 400)),
+    st.floats(allow_nan=False, allow_infinity=False).map(repr),
+)
+
+
+@_settings("vehicle")
+@given(entry=_JSON_NUMBER, depth=st.integers(0, 3000))
+def test_controller_file_numbers_are_a_gain_or_an_input_error(entry, depth, tmp_path_factory):
+    """Any JSON number (up to 600 digits, exponents to ±400) as a static gain, any
+    nesting depth: a finite controller or an InputError naming the option, never
+    an OverflowError, the int-string limit or a RecursionError."""
+    from railss.active.controllers import controller_from_file
+
+    d = entry if depth == 0 else "[" * depth + entry + "]" * depth
+    path = tmp_path_factory.mktemp("k") / "k.json"
+    path.write_text(
+        '{"A": [], "B": [], "C": [], "D": [[' + d + "]], "
+        '"inputs": ["v_pivot1"], "outputs": ["F_sec1"]}'
+    )
+    try:
+        K = controller_from_file(path, option="--controller")
+    except RailssError as exc:
+        message = str(exc)
+        K = None
+    if K is None:
+        assert message.startswith("--controller = ")
+        COUNTS["controller refused"] += 1
+        return
+    assert depth == 0
+    assert np.all(np.isfinite(K.D))
+    COUNTS["controller accepted"] += 1

@@ -23,7 +23,6 @@ from railss.model.eom import carbody_shape
 from railss.ride.comfort_index import PHI_95, carbody_covariance, comfort
 from railss.standards.weighting import wab_abcd
 from railss.timedomain.run import (
-    CC_LIMITS,
     MAX_STEPS,
     RMS_WINDOW,
     n_mv_en12299,
@@ -234,10 +233,13 @@ def test_result_table_and_dict(short_run):
     assert list(d) == ["results"]
     assert [list(r) for r in d["results"]] == [
         ["point", "x_m", "N_MV_time", "N_MV_en12299", "N_MV_spectral", "VDV", "VDV_spectral",
-         "Cc_z_p50", "Cc_z_p95", "Cc_z_max", "Cc_z_ge_0.2", "Cc_z_ge_0.3", "Cc_z_ge_0.4"]
+         "Cc_z_p50", "Cc_z_p95", "Cc_z_max"]
     ] * 3  # fmt: skip
-    for word in ("VDV", "Cc_z p50", "time at Cc_z >= 0.2 / 0.3 / 0.4"):
+    for word in ("VDV", "Cc_z p50"):
         assert word in text
+    # EN 12299 gives typical values of Cc, not class limits: none is reported
+    assert "Cc_z_ge" not in json.dumps(d)
+    assert "time at Cc_z" not in text
     assert d["results"][0]["x_m"] == pytest.approx(3.7)
     json.dumps(short_run.to_dict(details=True))
     assert short_run.to_dict(details=True)["simulation"]["seed"] == 9
@@ -562,8 +564,6 @@ def test_save_npz_and_csv_round_trip(capsys, tmp_path):
         assert row["Cc_z_p50"] == pytest.approx(np.median(c), rel=1e-9)
         assert row["Cc_z_p95"] == pytest.approx(np.quantile(c, 0.95), rel=1e-9)
         assert row["Cc_z_max"] == pytest.approx(c.max(), rel=1e-9)
-        for limit in CC_LIMITS:
-            assert row[f"Cc_z_ge_{limit:g}"] == pytest.approx(np.mean(c >= limit), abs=1e-4)
         dose = np.trapezoid(a_wk[:, i] ** 4, dx=dt)  # trapezoid against the rectangle sum
         assert row["VDV"] == pytest.approx(dose**0.25, rel=1e-3)
     # Cc_z sits around the record's r.m.s.: its median within 10 % of it

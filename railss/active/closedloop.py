@@ -345,6 +345,18 @@ def closed_loop_of(prepared: PreparedModel, controller, *, standard: str = "en12
     return prepared.derived(key, lambda: _close(prepared, standard, *realization))
 
 
+LOOP_COND_MAX = 1e5
+"""Largest condition number of the algebraic loop ``I − D_K D_F`` accepted.
+
+The closed loop's matrices carry ``(I − D_K D_F)⁻¹``; its rounding grows
+with the condition number (a loop with ``1 − D_K D_F = 1e-8`` put the
+covariance and the direct integral 5e-6 apart), and 1e5 keeps the
+closed-loop covariance within the 1e-8 of the direct integral."""
+
+STABILITY_MARGIN = 1e-12
+"""A closed-loop pole s is stable when ``Re s < −STABILITY_MARGIN · max(|s|, 1 rad/s)``."""
+
+
 def _close(prepared, standard, Ak, Bk, Ck, Dk, k_in, k_out) -> ClosedLoop:
     """The closed loop of :func:`closed_loop` for a checked controller realization."""
     vehicle, model, nb = prepared.vehicle, prepared.model, prepared.n_bending
@@ -362,13 +374,16 @@ def _close(prepared, standard, Ak, Bk, Ck, Dk, k_in, k_out) -> ClosedLoop:
     Cm, Dme, DmF = y.C, y.D[:, :8], y.D[:, 8:]
     Dt = S @ Dk
     loop = np.eye(len(forces)) - Dt @ DmF
-    if np.linalg.cond(loop) > 1e12:
+    cond = np.linalg.cond(loop)
+    Lg = np.linalg.inv(loop) if np.isfinite(cond) and cond <= LOOP_COND_MAX else None
+    if Lg is None or np.max(np.abs(loop @ Lg - np.eye(len(forces)))) > 1e-10:
         fed = [k_in[i] for i in np.flatnonzero(np.any(DmF != 0, axis=1))]
         raise InputError(
             "controller", f"feedthrough from {', '.join(fed) or 'its inputs'}",
-            "makes the algebraic loop I - D_K D_F singular (no unique actuator force)",
+            f"makes the algebraic loop I - D_K D_F nearly singular (condition number "
+            f"{cond:.3g} > {LOOP_COND_MAX:.0e}): the actuator force is not determined to "
+            "the accuracy railss guarantees",
         )  # fmt: skip
-    Lg = np.linalg.inv(loop)
     Ux, Uk, Ue = Lg @ Dt @ Cm, Lg @ S @ Ck, Lg @ Dt @ Dme
     Be, Bu = pm.B[:, :8], pm.B[:, 8:]
     A = np.block([[pm.A + Bu @ Ux, Bu @ Uk], [Bk @ (Cm + DmF @ Ux), Ak + Bk @ DmF @ Uk]])
@@ -396,11 +411,13 @@ def _close(prepared, standard, Ak, Bk, Ck, Dk, k_in, k_out) -> ClosedLoop:
         (nb, act_x, at, xs, k_in, (Ak, Bk, Ck, Dk), S),
     )  # fmt: skip
     worst = cl.poles[np.argmax(cl.poles.real)]
-    if not worst.real < -1e-12 * max(abs(worst), 1.0):
+    if not worst.real < -STABILITY_MARGIN * max(abs(worst), 1.0):
         raise InputError(
             "controller",
             f"closed-loop pole {worst.real:.6g}{worst.imag:+.6g}j",
-            "must leave the closed loop asymptotically stable (every pole in Re s < 0)",
+            "must leave the closed loop asymptotically stable: every pole s with "
+            f"Re s < -{STABILITY_MARGIN:g}·max(|s|, 1 rad/s) (an integrator's pole at 0 "
+            "is not stable)",
         )
     return cl
 

@@ -281,7 +281,7 @@ def _matrix(key: str, value, rows: int | None, cols: int | None, option: str, pa
             if isinstance(item, bool) or not isinstance(item, int | float):
                 raise bad(f"holds {item!r}, which is not a number")
             if not math.isfinite(item):
-                raise bad(f"holds {item!r}: every number must be finite")
+                raise bad(f"holds {item!r}: every number must be finite (within double precision)")
     shape = (len(value), len(value[0]) if value else 0)
     if value == [] and (rows == 0 or cols == 0):
         shape = (rows or 0, cols or 0)
@@ -289,6 +289,35 @@ def _matrix(key: str, value, rows: int | None, cols: int | None, option: str, pa
         want = f"{'n' if rows is None else rows} x {'n' if cols is None else cols}"
         raise bad(f"has shape {shape[0]} x {shape[1]}, but must be {want}")
     return np.array(value, dtype=float).reshape(shape)
+
+
+def load_json(text: str, option: str, where: str):
+    """The JSON value of a user's file; every failure an :class:`InputError`.
+
+    Integers are read as floats (``parse_int=float``), so a 400-digit integer
+    is ``inf`` (refused by the finiteness check of the matrices) and a
+    5000-digit one does not reach Python's int-string limit; a document
+    nested too deeply for the parser is refused.
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    option, where : str
+        The option that named the file and the file, for the message.
+
+    Returns
+    -------
+    object
+    """
+    try:
+        return json.loads(text, parse_int=float)
+    except json.JSONDecodeError as exc:
+        raise InputError(
+            option, where, f"is not valid JSON ({exc.msg}, line {exc.lineno})"
+        ) from None
+    except RecursionError:
+        raise InputError(option, where, "nests JSON arrays or objects too deeply") from None
 
 
 def controller_from_file(
@@ -345,14 +374,11 @@ def read_json(path: str | os.PathLike, option: str = "path"):
     Raises
     ------
     InputError
-        If the file cannot be read or is not valid JSON.
+        If the file cannot be read, is not valid JSON or nests too deeply
+        (:func:`load_json`).
     """
     text = read_input(path, option=option, what="controller file")
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        rule = f"is not valid JSON ({exc.msg}, line {exc.lineno})"
-        raise InputError(option, os.fsdecode(path), rule) from None
+    return load_json(text, option, os.fsdecode(path))
 
 
 def controller_from_data(

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import math
 import sys
 from collections.abc import Iterator, Mapping
@@ -461,5 +460,6 @@ def emit_json(payload: object) -> None:
     payload : object
         A JSON-serialisable value, printed indented.
     """
-    json.dump(payload, sys.stdout, indent=2)
-    sys.stdout.write("\n")
+    from ..io.output import json_text
+
+    sys.stdout.write(json_text(payload))  # whole: nothing on stdout if a number is not finite

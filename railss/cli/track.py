@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     track = read_track(args.file, option="FILE", vehicle=vehicle)
     prov = provenance(args, vehicle, "track", method="Welch estimate, eq. (23) fit", track=False)
     prov = dataclasses.replace(prov, track={"file": args.file})
-    estimate = estimate_track(track, segment_m=segment)
+    estimate = estimate_track(track, segment_m=segment, option="FILE")
     if args.plot is not None:
         _save_plot(estimate, args.plot)
     if args.json:

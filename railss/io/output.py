@@ -26,6 +26,29 @@ from pathlib import Path
 
 from ..errors import InputError
 
+
+def json_text(payload: object) -> str:
+    """Standard JSON text of a payload, indented, ending with a newline.
+
+    Strict: a non-finite number (``inf``, ``nan``) raises :class:`ValueError`
+    instead of being written as ``Infinity`` / ``NaN``, which JSON does not
+    have.  railss bounds its inputs so that every accepted input gives finite
+    results, and reports a number it cannot give as ``null``.
+
+    Parameters
+    ----------
+    payload : object
+        A JSON-serialisable value.
+
+    Returns
+    -------
+    str
+    """
+    import json
+
+    return json.dumps(payload, indent=2, allow_nan=False) + "\n"
+
+
 __all__ = [
     "FIGURE_FORMATS",
     "MAX_RASTER_PIXELS",
@@ -35,6 +58,7 @@ __all__ = [
     "check_dir_target",
     "check_output_dir",
     "check_output_file",
+    "json_text",
     "output_errors",
     "write_atomic",
 ]

@@ -100,7 +100,8 @@ def vdv(sigma, duration):
     sigma : array_like of float
         r.m.s. of the weighted acceleration (Wk of ISO 2631-1), m/s².
     duration : float
-        Length T of the run, s, > 0.
+        Length T of the run, s, ``0 < T <= DURATION_MAX`` (1e9 s: every
+        accepted T gives a finite VDV).
 
     Returns
     -------
@@ -110,18 +111,24 @@ def vdv(sigma, duration):
     Raises
     ------
     InputError
-        If `duration` is not a finite positive number.
+        If `duration` is not a number in ``(0, DURATION_MAX]``.
     """
     T = _check_duration(duration)
     return (3.0 * T) ** 0.25 * np.asarray(sigma, dtype=float)
+
+
+DURATION_MAX = 1e9
+"""Longest run length T accepted for the VDV, s (about 32 years; ISO 2631-1 doses are of a day)."""
 
 
 def _check_duration(duration: object) -> float:
     ok = isinstance(duration, int | float | np.integer | np.floating) and not isinstance(
         duration, bool
     )
-    if not ok or not (np.isfinite(duration) and duration > 0):
-        raise InputError("duration", duration, "must be a finite number of seconds > 0")
+    if not ok or not (np.isfinite(duration) and 0 < duration <= DURATION_MAX):
+        raise InputError(
+            "duration", duration, f"must be a number of seconds, 0 < T <= {DURATION_MAX:g}"
+        )
     return float(duration)
 
 

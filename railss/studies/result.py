@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Iterator, Mapping, Sequence
@@ -12,7 +11,7 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import InputError
-from ..io.output import write_atomic
+from ..io.output import json_text, write_atomic
 from ..ride.comfort_index import _data_frame, model_error
 from ..standards.indices import INDICES
 from .cases import ALIASES, Case, CaseFailure, CaseTable
@@ -386,7 +385,7 @@ class SweepResult:
         str
             The JSON text, ending with a newline.
         """
-        text = json.dumps(self.to_dict(), indent=2) + "\n"
+        text = json_text(self.to_dict())
         if path is not None:
             write_atomic(path, text)
         return text

@@ -13,7 +13,6 @@ import numpy as np
 from ..errors import InputError
 
 __all__ = [
-    "CC_LIMITS",
     "RMS_WINDOW",
     "n_mv_en12299",
     "sliding_rms",
@@ -23,14 +22,6 @@ __all__ = [
 
 RMS_WINDOW = 5.0
 """Length of the r.m.s. windows of EN 12299's simplified method, s."""
-
-CC_LIMITS = (0.2, 0.3, 0.4)
-"""Class limits of EN 12299's continuous comfort scale, m/s².
-
-Cc < 0.2 very comfortable, 0.2-0.3 comfortable, 0.3-0.4 medium, >= 0.4 less
-comfortable; :class:`SimulationResult` reports the fraction of time at or
-above each limit.
-"""
 
 
 def window_rms(a: np.ndarray, dt: float, window: float = RMS_WINDOW) -> np.ndarray:

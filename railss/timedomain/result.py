@@ -13,9 +13,6 @@ from ..errors import InputError
 from ..track.sampled import TrackProfile
 from ..vehicle.params import Vehicle
 from .actuator_records import ActuatorRecord
-from .records import (
-    CC_LIMITS,
-)
 
 __all__ = ["SimulationResult"]
 
@@ -125,14 +122,12 @@ class SimulationResult:
         -------
         dict of str to ndarray, shape (P,)
             ``Cc_z_p50``, ``Cc_z_p95`` (percentiles over the sliding windows),
-            ``Cc_z_max`` (m/s²) and, for each limit of :data:`CC_LIMITS`, the
-            fraction of time at or above it, ``Cc_z_ge_0.2``, ...
+            ``Cc_z_max`` (m/s²).  EN 12299 gives typical values of Cc, not
+            class limits, so no time above a limit is reported.
         """
         cc = self.cc_z
         p50, p95 = np.percentile(cc, [50, 95], axis=0)
         out = {"Cc_z_p50": p50, "Cc_z_p95": p95, "Cc_z_max": cc.max(axis=0)}
-        for limit in CC_LIMITS:
-            out[f"Cc_z_ge_{limit:g}"] = np.mean(cc >= limit, axis=0)
         return out
 
     def series(self) -> dict[str, np.ndarray]:
@@ -168,7 +163,7 @@ class SimulationResult:
         dict
             ``{"results": [{"point", "x_m", "N_MV_time", "N_MV_en12299",
             "N_MV_spectral", "VDV", "VDV_spectral", "Cc_z_p50", "Cc_z_p95",
-            "Cc_z_max", "Cc_z_ge_0.2", "Cc_z_ge_0.3", "Cc_z_ge_0.4"}, ...]}``;
+            "Cc_z_max"}, ...]}``;
             with a controller also ``"actuators"``
             (:meth:`railss.timedomain.actuator_records.ActuatorRecord.rows`).
         """
@@ -235,17 +230,14 @@ class SimulationResult:
             "N_MV_en12299 = 6·P95 of the 5-s r.m.s. values (eq. 26)"
         )
         stats = self.cc_z_stats()
-        limits = " / ".join(f"{c:g}" for c in CC_LIMITS)
         lines.append(
-            f"{'point':<10}  {'VDV':>7}  {'expected':>8}  {'Cc_z p50':>8}  {'p95':>6}  "
-            f"{'max':>6}  time at Cc_z >= {limits} m/s²"
+            f"{'point':<10}  {'VDV':>7}  {'expected':>8}  {'Cc_z p50':>8}  {'p95':>6}  {'max':>6}"
         )
         for i, label in enumerate(self.labels):
-            frac = " / ".join(f"{100 * stats[f'Cc_z_ge_{c:g}'][i]:.1f}%" for c in CC_LIMITS)
             lines.append(
                 f"{label:<10}  {self.VDV[i]:7.4f}  {self.VDV_spectral[i]:8.4f}  "
                 f"{stats['Cc_z_p50'][i]:8.4f}  {stats['Cc_z_p95'][i]:6.4f}  "
-                f"{stats['Cc_z_max'][i]:6.4f}  {frac}"
+                f"{stats['Cc_z_max'][i]:6.4f}"
             )
         lines.append(
             "VDV = (∫ a_wk⁴ dt)^(1/4), Wk of ISO 2631-1, m/s^1.75; expected (3T)^(1/4)·σ_wk; "

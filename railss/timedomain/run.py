@@ -32,7 +32,6 @@ from ..vehicle.params import Vehicle
 from .actuator_records import actuator_record, run_model
 from .cascade import accelerations, modal_cascade, transient_time, weighted_response
 from .records import (
-    CC_LIMITS,
     RMS_WINDOW,
     n_mv_en12299,
     sliding_rms,
@@ -43,7 +42,6 @@ from .result import SimulationResult
 from .scatter import predicted_scatter
 
 __all__ = [
-    "CC_LIMITS",
     "DEFAULT_SAMPLE_RATE",
     "MAX_STEPS",
     "MIN_SAMPLE_RATE",

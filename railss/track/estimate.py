@@ -35,14 +35,14 @@ OMEGA_R_MIN = 1e-4  # lower bound of the fitted Ω_r, rad/m (a wavelength of 63 
 MIN_SEGMENT_SAMPLES = 32  # fewest samples in one Welch segment
 
 
-def _segment_samples(track: MeasuredTrack, segment_m: float | None) -> int:
+def _segment_samples(track: MeasuredTrack, segment_m: float | None, option: str = OPTION) -> int:
     seg = DEFAULT_SEGMENT_M if segment_m is None else segment_m
     if not (isinstance(seg, int | float) and math.isfinite(seg) and seg > 0):
         raise InputError("segment_m", segment_m, "must be a finite length > 0 m")
     nperseg = round(min(seg, track.length_m / 4.0) / track.dx_m)
     if nperseg < MIN_SEGMENT_SAMPLES:
         rule = f"is too short for a spectrum ({nperseg} < {MIN_SEGMENT_SAMPLES} samples a segment)"
-        raise InputError(OPTION, track.source or "track", rule)
+        raise InputError(option, track.source or "track", rule)
     return int(nperseg)
 
 
@@ -69,7 +69,7 @@ def _welch_statistics(L: int, n: int) -> tuple[float, float]:
 
 
 def welch_psd(
-    track: MeasuredTrack, *, segment_m: float | None = None
+    track: MeasuredTrack, *, segment_m: float | None = None, option: str = OPTION
 ) -> tuple[np.ndarray, np.ndarray, float, float]:
     """Welch estimate of S(Ω) over distance, in the paper's convention (eq. 25).
 
@@ -80,6 +80,8 @@ def welch_psd(
     segment_m : float, optional
         Segment length, m (default :data:`DEFAULT_SEGMENT_M`), shortened to a
         quarter of the record; Hann window, 50 % overlap, mean removed.
+    option : str
+        The option that named the record, for the errors.
 
     Returns
     -------
@@ -93,7 +95,7 @@ def welch_psd(
     """
     from scipy.signal import welch
 
-    nperseg = _segment_samples(track, segment_m)
+    nperseg = _segment_samples(track, segment_m, option)
     f, P = welch(
         track.eta_m, fs=1.0 / track.dx_m, window="hann", nperseg=nperseg,
         noverlap=nperseg // 2, detrend="constant", scaling="density",
@@ -316,7 +318,11 @@ class TrackEstimate:
 
 
 def estimate_track(
-    track: MeasuredTrack | str | os.PathLike, *, segment_m=None, vehicle: Vehicle | None = None
+    track: MeasuredTrack | str | os.PathLike,
+    *,
+    segment_m=None,
+    vehicle: Vehicle | None = None,
+    option: str = OPTION,
 ) -> TrackEstimate:
     """Welch estimate, eq. (23) fit and nearest standard spectra of a measured track.
 
@@ -328,6 +334,9 @@ def estimate_track(
         Welch segment length, m (see :func:`welch_psd`).
     vehicle : Vehicle, optional
         For the length check of a file (see :func:`~railss.track.measured.parse_track`).
+    option : str
+        The option or argument that named the record (``--track-file``; ``FILE``
+        for ``railss track``): every error names it.
 
     Returns
     -------
@@ -335,14 +344,19 @@ def estimate_track(
         Or an InputError for a bad file or a record too short for a spectrum.
     """
     if not isinstance(track, MeasuredTrack):
-        track = read_track(track, vehicle=vehicle)
-    Omega, S, dof, segment = welch_psd(track, segment_m=segment_m)
+        track = read_track(track, vehicle=vehicle, option=option)
+    eta = np.asarray(track.eta_m, dtype=float)
+    dev = np.max(np.abs(eta - np.mean(eta)))
+    if not dev > 1e-12 * np.max(np.abs(eta)):  # constant or all zero: nothing to fit
+        rule = "has no usable spectrum: the record is constant once its mean is removed"
+        raise InputError(option, track.source or "track", rule)
+    Omega, S, dof, segment = welch_psd(track, segment_m=segment_m, option=option)
     bins = _welch_statistics(round(segment / track.dx_m), len(track))[1]
     band = (float(Omega[2]) if len(Omega) > 2 else math.inf, math.pi / (2.0 * track.dx_m))
     mask = (Omega >= band[0]) & (Omega <= band[1])
     if np.count_nonzero(mask) < 6:
         rule = f"is too short for a fit: {np.count_nonzero(mask)} bins in the band, fewer than 6"
-        raise InputError(OPTION, track.source or "track", rule)
+        raise InputError(option, track.source or "track", rule)
     fitted, stderr = fit_ore_b176(Omega[mask], S[mask], dof=dof, bin_factor=bins)
     unbiased = S[mask] * math.exp(-_log_bias(dof))
     nearest = sorted(
