@@ -345,12 +345,12 @@ def estimate_track(
     """
     if not isinstance(track, MeasuredTrack):
         track = read_track(track, vehicle=vehicle, option=option)
+    Omega, S, dof, segment = welch_psd(track, segment_m=segment_m, option=option)
     eta = np.asarray(track.eta_m, dtype=float)
     dev = np.max(np.abs(eta - np.mean(eta)))
     if not dev > 1e-12 * np.max(np.abs(eta)):  # constant or all zero: nothing to fit
         rule = "has no usable spectrum: the record is constant once its mean is removed"
         raise InputError(option, track.source or "track", rule)
-    Omega, S, dof, segment = welch_psd(track, segment_m=segment_m, option=option)
     bins = _welch_statistics(round(segment / track.dx_m), len(track))[1]
     band = (float(Omega[2]) if len(Omega) > 2 else math.inf, math.pi / (2.0 * track.dx_m))
     mask = (Omega >= band[0]) & (Omega <= band[1])
