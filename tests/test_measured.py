@@ -237,6 +237,7 @@ def test_estimate_outputs():
     assert list(df.columns) == ["Omega", "psd", "fitted", "in_band"]
     assert df["in_band"].sum() == np.count_nonzero(est.in_band) > 6
     assert "A       =" in est.table()
+    assert "(1/pi) convention" in est.table()  # stated where the spectra are listed
 
 
 def test_plot():

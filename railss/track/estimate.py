@@ -255,6 +255,10 @@ class TrackEstimate:
             "nearest standard spectra (r.m.s. difference over the band):",
         ]
         lines += [f"  {name:<12} {db:6.2f} dB" for name, db in self.nearest[:3]]
+        lines.append(
+            "S in the paper's (1/pi) convention, sigma² = (1/pi)∫S dOmega, for every spectrum "
+            "(FRA too); read one-sided per rad/m, N_MV would be sqrt(pi) times higher"
+        )
         return "\n".join(lines)
 
     def to_dict(self, details: bool = False) -> dict[str, object]:
