@@ -21,7 +21,6 @@ min-max is solved in its epigraph form (:mod:`railss.design.epigraph`).
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -29,6 +28,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.sensitivity import GEOMETRY
+from ..progress import progress_bar
 from ..ride.comfort_profile import comfort_profile
 from ..standards.indices import check_index
 from ..track.spectra import as_speeds
@@ -262,10 +262,7 @@ def optimize(
         kept[np.asarray(u).tobytes()] = terms
         return ev
 
-    from tqdm.auto import tqdm
-
-    show = sys.stderr.isatty() if progress is None else bool(progress)
-    with tqdm(desc="optimize", unit="eval", disable=not show, leave=False) as bar:
+    with progress_bar(max_iter, enabled=progress, desc="optimize", unit="eval") as bar:
         sol = solve_epigraph(evaluate, u0, max_iter=max_iter, callback=lambda u, ev: bar.update())
     start_terms = kept[sol.history[0][0].tobytes()]
     final_terms = kept[sol.u.tobytes()]

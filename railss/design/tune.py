@@ -22,7 +22,6 @@ epigraph form (:func:`railss.design.epigraph.solve_epigraph`), as
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Sequence
 from dataclasses import replace
 
@@ -30,6 +29,7 @@ import numpy as np
 
 from ..active.structures import ControllerStructure
 from ..errors import InputError
+from ..progress import progress_bar
 from ..ride.comfort_profile import comfort_profile
 from ..track.spectra import as_speeds
 from ..vehicle.argument import as_vehicle
@@ -188,11 +188,8 @@ def tune(
             np.concatenate(g), np.concatenate(dg).reshape(-1, n),
         )  # fmt: skip
 
-    from tqdm.auto import tqdm
-
     u0 = np.clip(m.unit(np.array([structure.start[n] for n in m.names])), 0.0, 1.0)
-    show = sys.stderr.isatty() if progress is None else bool(progress)
-    with tqdm(desc="tune", unit="eval", disable=not show, leave=False) as bar:
+    with progress_bar(max_iter, enabled=progress, desc="tune", unit="eval") as bar:
         sol = solve_epigraph(evaluate, u0, max_iter=max_iter, callback=lambda u, ev: bar.update())
     start_terms, final_terms = kept[sol.history[0][0].tobytes()], kept[sol.u.tobytes()]
     theta0, theta = m.values(sol.history[0][0]), m.values(sol.u)
