@@ -131,7 +131,7 @@ def force_rows(
 
     Returns
     -------
-    Bf : ndarray, shape (8 + n_bending, 2 + len(actuators_x))
+    Bf : ndarray, shape (8 + n_bending + n_equipment, 2 + len(actuators_x))
         Columns ``F_sec1, F_sec2, F_x...`` over the coordinates of
         :func:`railss.model.eom.physical_model`.
     names : tuple of str
@@ -141,7 +141,7 @@ def force_rows(
     nc = 2 + n_bending
     points = actuator_points(v, actuators_x)
     pivots = _pivots(v)
-    Bf = np.zeros((nc + 6, 2 + len(points)))
+    Bf = np.zeros((nc + 6 + len(v.equipment), 2 + len(points)))
     Bf[:nc] = carbody_shape(v, [*pivots, *(p[1] for p in points)], n_bending).T
     Bf[nc, 0] = Bf[nc + 3, 1] = -1.0  # z_b1, z_b2: the reaction on the bogie frames
     return Bf, (*SECONDARY_ACTUATORS, *(p[0] for p in points))
@@ -273,7 +273,7 @@ def sensor_rows(
         ``w_<pt>, v_<pt>, acc_<pt>`` per point, then :data:`PIVOT_SIGNALS`.
     Sq, Sv, Sa : ndarray, shape (len(names), n)
     """
-    n, nb = eom.n_dof, eom.n_dof - 8
+    n, nb = eom.n_dof, eom.n_carbody - 2
     nc = 2 + nb
     pivots = _pivots(vehicle)
     phi = carbody_shape(vehicle, [p[1] for p in points], nb)

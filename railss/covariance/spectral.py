@@ -91,7 +91,7 @@ class SpectralModel(Derived):
     @property
     def n_carbody(self) -> int:
         """Number of carbody coordinates (z_c, theta_c, T_n...)."""
-        return self.eom.n_dof - 6
+        return self.eom.n_carbody
 
     @cached_property
     def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -11,9 +11,13 @@ suspension parameters and the modal values:
            \mathbf C = \sum_i c_i \mathbf U_i, \qquad
            \mathbf R = k_{zb} \mathbf U_R, \qquad \mathbf P = c_{zb} \mathbf U_R,
 
-with ``k = (k_zc, k_thc, k_xc, k_zb, k_m2, k_m3, ...)`` and the unit matrices
-``U_i`` of one geometry (:func:`geometry_units`, kept in the memo of
-:mod:`railss.model.memo`).  The mass matrix is
+with ``k = (k_zc, k_thc, k_xc, k_zb, k_m2, k_m3, ..., k_e1, ...)`` and the
+unit matrices ``U_i`` of one geometry (:func:`geometry_units`, kept in the memo
+of :mod:`railss.model.memo`).  An equipment item (:mod:`railss.vehicle.equipment`)
+adds a coordinate ``z_e`` after the bogies' and a unit ``g gᵀ`` with
+``g = e_ze - φ(x)``, the mount's extension (φ the carbody's row of eq. 1 at the
+item's x), weighted by its mount stiffness ``k_e = m (2πf)²`` and damping
+``c_e = 2ζm(2πf)``; its position is part of the geometry.  The mass matrix is
 diagonal.  :func:`suspension_values` gathers the coefficients of a list of
 vehicles as arrays, so that a stack of vehicles of one geometry is
 assembled by one matrix product; :func:`railss.model.eom.physical_model` is the
@@ -40,7 +44,9 @@ SUSPENSION = ("zc", "thc", "xc", "zb")
 
 
 def geometry_key(vehicle: Vehicle, n_bending: int) -> tuple:
-    """What fixes the unit matrices: ``(L, a_c, a_b, h_c, h_b, carbody, n_bending)``.
+    """What fixes the unit matrices: ``(L, a_c, a_b, h_c, h_b, carbody, x_e, n_bending)``.
+
+    ``x_e`` is the tuple of the equipment items' positions (empty without).
 
     Parameters
     ----------
@@ -54,7 +60,8 @@ def geometry_key(vehicle: Vehicle, n_bending: int) -> tuple:
         Hashable; vehicles with equal keys share :func:`geometry_units`.
     """
     v = vehicle
-    return (v.L, v.a_c, v.a_b, v.h_c, v.h_b, v.carbody, int(n_bending))
+    x_e = tuple(item.x for item in v.equipment)
+    return (v.L, v.a_c, v.a_b, v.h_c, v.h_b, v.carbody, x_e, int(n_bending))
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,8 +72,9 @@ class Units(Derived):
     ----------
     key : tuple
         The :func:`geometry_key`.
-    U : ndarray, shape (4 + nb, n, n)
-        ``K = Σ_i k_i U_i`` for ``k = (k_zc, k_thc, k_xc, k_zb, k_m...)``.
+    U : ndarray, shape (4 + nb + ne, n, n)
+        ``K = Σ_i k_i U_i`` for ``k = (k_zc, k_thc, k_xc, k_zb, k_m..., k_e...)``
+        (``ne`` equipment items).
     U_R : ndarray, shape (n, 4)
         ``R = k_zb U_R`` and ``P = c_zb U_R``.
     """
@@ -81,8 +89,13 @@ class Units(Derived):
         return self.key[-1]
 
     @property
+    def n_equipment(self) -> int:
+        """Equipment items of the model, each one degree of freedom after the bogies'."""
+        return len(self.key[-2])
+
+    @property
     def n_dof(self) -> int:
-        """Degrees of freedom, ``8 + n_bending``."""
+        """Degrees of freedom, ``8 + n_bending + n_equipment``."""
         return self.U.shape[1]
 
 
@@ -107,9 +120,10 @@ def geometry_units(vehicle: Vehicle, n_bending: int) -> Units:
 
 
 def _units(vehicle: Vehicle, key: tuple) -> Units:
-    L, a_c, a_b, h_c, h_b, _, nb = key
-    n, nc = 8 + nb, 2 + nb
-    U = np.zeros((4 + nb, n, n))
+    L, a_c, a_b, h_c, h_b, _, x_e, nb = key
+    ne = len(x_e)
+    n, nc = 8 + nb + ne, 2 + nb
+    U = np.zeros((4 + nb + ne, n, n))
     U_R = np.zeros((n, 4))
     U[4 + np.arange(nb), 2 + np.arange(nb), 2 + np.arange(nb)] = 1.0  # modal k_mn, c_mn
     pivots = np.array([L / 2 - a_c, L / 2 + a_c])  # bogie 1 at the front: s = +a_c
@@ -131,6 +145,11 @@ def _units(vehicle: Vehicle, key: tuple) -> Units:
             U[e] += 2 * np.multiply.outer(g, g)
         U_R[:, 2 * i] += 2 * (z_b + a_b * theta_b)
         U_R[:, 2 * i + 1] += 2 * (z_b - a_b * theta_b)
+    if ne:  # each mount's extension z_e - w(x): one spring k_e (not a pair)
+        g = np.zeros((ne, n))
+        g[:, :nc] = -carbody_shape(vehicle, np.array(x_e), nb)
+        g[np.arange(ne), nc + 6 + np.arange(ne)] = 1.0
+        U[4 + nb :] = g[:, :, None] * g[:, None, :]
     for a in (U, U_R):
         a.setflags(write=False)
     return Units(key, U, U_R)
@@ -156,12 +175,13 @@ def suspension_values(
 
     Returns
     -------
-    k, c : ndarray, shape (n_vehicles, 4 + n_bending)
-        ``(k_zc, k_thc, k_xc, k_zb, k_m...)`` and the dampers likewise
+    k, c : ndarray, shape (n_vehicles, 4 + n_bending + n_equipment)
+        ``(k_zc, k_thc, k_xc, k_zb, k_m..., k_e...)`` and the dampers likewise
         (the modal values of eq. 5 for the beam, ``m ω²`` and ``2 ζ m ω``
-        for modal data, as :meth:`railss.vehicle.params.Vehicle.modal_stiffness`).
-    m : ndarray, shape (n_vehicles, 8 + n_bending)
-        Diagonal of M: ``m_c, J_c, m_m..., m_b, J_b, m_b, m_b, J_b, m_b``.
+        for modal data, as :meth:`railss.vehicle.params.Vehicle.modal_stiffness`;
+        the mounts' ``k_e = m (2πf)²`` and ``c_e = 2ζm(2πf)``).
+    m : ndarray, shape (n_vehicles, 8 + n_bending + n_equipment)
+        Diagonal of M: ``m_c, J_c, m_m..., m_b, J_b, m_b, m_b, J_b, m_b, m_e...``.
     """
     a = np.array([_FIELDS(v) for v in vehicles], dtype=float).reshape(-1, len(_COLUMNS))
     nv, nb = len(a), n_bending
@@ -182,4 +202,10 @@ def suspension_values(
             zeta = np.tile([mode.zeta for mode in modes], (nv, 1))
         m[:, 2 : 2 + nb], k[:, 4:] = mm, km  # (column 15 was a placeholder)
         c[:, 4:] = 2 * zeta * np.sqrt(km * mm)
+    if vehicles and vehicles[0].equipment:  # one geometry: the same number of items
+        e = np.array([[(i.mass, i.omega, i.zeta) for i in v.equipment] for v in vehicles])
+        me, we, ze = e[..., 0], e[..., 1], e[..., 2]
+        k = np.concatenate([k, me * we**2], axis=1)
+        c = np.concatenate([c, 2 * ze * me * we], axis=1)
+        m = np.concatenate([m, me], axis=1)
     return k, c, m

@@ -119,6 +119,16 @@ class EquationsOfMotion:
         """Number of degrees of freedom."""
         return self.M.shape[0]
 
+    @property
+    def n_carbody(self) -> int:
+        """Number of carbody coordinates (``z_c``, ``theta_c``, ``T_n``), the first ones."""
+        return sum(1 for q in self.coordinates if q in ("z_c", "theta_c") or q.startswith("T_"))
+
+    @property
+    def n_equipment(self) -> int:
+        """Number of equipment coordinates (``z_e1``, ...), the last ones."""
+        return sum(1 for q in self.coordinates if q.startswith("z_e"))
+
     def dynamic_stiffness(self, omega: float) -> np.ndarray:
         """K + i omega C - omega² M at one angular frequency (rad/s).
 
@@ -269,6 +279,11 @@ def carbody_coordinates(n_bending: int) -> tuple[str, ...]:
 BOGIE_COORDINATES = ("z_b1", "theta_b1", "x_b1", "z_b2", "theta_b2", "x_b2")
 
 
+def equipment_coordinates(n_equipment: int) -> tuple[str, ...]:
+    """Names of the equipment coordinates, after the bogies': z_e1, z_e2, ..."""
+    return tuple(f"z_e{i}" for i in range(1, 1 + n_equipment))
+
+
 # ---------------------------------------------------------------- physical route
 def physical_model(
     vehicle: Vehicle, model: Model = "flexible", *, n_bending: int | None = None
@@ -285,9 +300,14 @@ def physical_model(
     matrices are sums of the geometry's unit matrices weighted by the
     suspension parameters (:mod:`railss.model.assembly`, cached per geometry).
 
+    Each equipment item (:mod:`railss.vehicle.equipment`) adds its absolute
+    vertical displacement ``z_e<i>``, its mass on the diagonal of M and its
+    mount, a spring ``k_e = m (2πf)²`` and a damper ``c_e = 2ζm(2πf)`` on the
+    extension ``z_e - w(x)`` (eq. 1 at the item's ``x``).
+
     Coordinates: ``z_c, theta_c, T_2..T_{n+1}, z_b1, theta_b1, x_b1, z_b2,
-    theta_b2, x_b2``; inputs ``eta1..eta4``; no actuator forces
-    (:func:`railss.active.plant.actuated_model` adds them).
+    theta_b2, x_b2``, then ``z_e1, ...``; inputs ``eta1..eta4``; no actuator
+    forces (:func:`railss.active.plant.actuated_model` adds them).
 
     Parameters
     ----------
@@ -314,9 +334,9 @@ def unit_model(units: Units, k: np.ndarray, c: np.ndarray, m: np.ndarray) -> Equ
     ----------
     units : Units
         :func:`railss.model.assembly.geometry_units` of the vehicle and model.
-    k, c : ndarray, shape (4 + nb,)
+    k, c : ndarray, shape (4 + nb + ne,)
         Coefficients of the unit matrices (:func:`railss.model.assembly.suspension_values`).
-    m : ndarray, shape (8 + nb,)
+    m : ndarray, shape (8 + nb + ne,)
         Diagonal of the mass matrix.
 
     Returns
@@ -327,5 +347,9 @@ def unit_model(units: Units, k: np.ndarray, c: np.ndarray, m: np.ndarray) -> Equ
     U = units.U.reshape(len(units.U), -1)
     n = units.n_dof
     K, C = (np.matmul(x, U).reshape(n, n) for x in (k, c))
-    names = (*carbody_coordinates(units.n_bending), *BOGIE_COORDINATES)
+    names = (
+        *carbody_coordinates(units.n_bending),
+        *BOGIE_COORDINATES,
+        *equipment_coordinates(units.n_equipment),
+    )
     return EquationsOfMotion(np.diag(m), C, K, k[3] * units.U_R, c[3] * units.U_R, names, AXLES)

@@ -8,7 +8,9 @@ with ``ω_n = sqrt(λ₁ λ₂)`` and ``ζ = -(λ₁ + λ₂) / (2 ω_n) >= 1``.
 
 Each mode is labelled by the motion that carries most of its kinetic energy
 ``M_ii |q_i|²``: carbody bounce, carbody pitch, first bending, second bending,
-bogie bounce, bogie pitch or bogie longitudinal.
+bogie bounce, bogie pitch or bogie longitudinal, or ``equipment <i>`` for the
+mode of a suspended equipment item (:mod:`railss.vehicle.equipment`) on its
+mounts.
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ LABELS = tuple(dict.fromkeys(_GROUPS.values()))
 def _group(coordinate: str) -> str:
     if coordinate in _GROUPS:
         return _GROUPS[coordinate]
+    if coordinate.startswith("z_e"):  # z_e2 -> equipment 2
+        return f"equipment {coordinate[3:]}"
     return f"bending {int(coordinate.split('_')[1]) - 1}"  # T_4 -> bending 3, ...
 
 
@@ -65,12 +69,14 @@ class Mode:
         bounce has ζ = 0.091 against ζ_c = 0.121).
     label : str
         Dominant motion, one of :data:`LABELS` (or ``bending N`` for N > 2,
-        or the label of a mode of modal data):
+        the label of a mode of modal data, or ``equipment N`` for the item N
+        on its mounts):
         the group of coordinates holding most of the modal kinetic energy
         ``M_ii |q_i|²``.
     symmetry : str
         ``symmetric`` or ``antisymmetric`` about the carbody centre, the two
-        uncoupled subsystems of eqs. (15)-(16).
+        uncoupled subsystems of eqs. (15)-(16) (the half holding more of the
+        shape; an equipment item's own motion counts in neither).
     shape : ndarray
         Mode shape in physical coordinates, real, largest component +1.
     energy_share : dict of str to float

@@ -72,6 +72,13 @@ def _pm_model(vehicle: Vehicle, model: Model, sign: int) -> EquationsOfMotion:
             "the printed ± systems of eqs. (21)-(22) hold only for the paper's beam with two "
             "bending modes: use railss.model.eom.physical_model (and pm_transform to split it)",
         )
+    if vehicle.equipment:
+        raise InputError(
+            "vehicle",
+            f"{len(vehicle.equipment)} equipment items",
+            "the printed ± systems of eqs. (21)-(22) have no equipment: use "
+            "railss.model.eom.physical_model",
+        )
     M, C, K = _pm_parts(vehicle, sign)
     # P and R of eqs. (21)-(22); printed row 4 lacks the moment arm a_b
     R = np.zeros((5, 2))
@@ -112,7 +119,7 @@ def symmetric_model(vehicle: Vehicle, model: Model = "flexible") -> EquationsOfM
     ------
     InputError
         The vehicle's carbody is modal data, or a beam with other than two
-        bending modes: use :func:`physical_model`.
+        bending modes, or it has equipment: use :func:`physical_model`.
     """
     return _pm_model(vehicle, model, +1)
 

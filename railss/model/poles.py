@@ -13,8 +13,12 @@ eigenproblems of half the size (two 10×10 for the paper's flexible model,
 two 8×8 for the rigid one) in place of one.  The split is decided per
 geometry on the unit matrices of :mod:`railss.model.assembly` (every one must be
 block diagonal to rounding); a carbody that couples the two systems (modal
-data of an unsymmetric carbody) takes the full eigenproblem.  Both routes
-give the same poles and residues, in their own order.
+data of an unsymmetric carbody) takes the full eigenproblem.  An equipment
+item's coordinate joins the symmetric system: an item at the centre
+(``x = L/2``) couples only to bounce and the symmetric modes, and the split
+holds; an item anywhere else couples the two, and the geometry takes the full
+eigenproblem, as unsymmetric modal data do.  Both routes give the same poles
+and residues, in their own order.
 """
 
 from __future__ import annotations
@@ -114,8 +118,9 @@ def _split(units: Units) -> tuple[Block, ...] | None:
     w1, w2 = -U[0][:nc, zb1] / 2, -U[0][:nc, zb2] / 2  # 2 g g^T with g = w - e_zb
     sym = [0] + [i for i in range(2, nc) if abs(w1[i] - w2[i]) <= abs(w1[i] + w2[i])]
     anti = [i for i in range(1, nc) if i not in sym]
+    equipment = list(range(nc + 6, n))  # z_e: symmetric unless the check below finds it not
     cols, mass, groups = [], [], []
-    for group, signs in ((sym, (1, -1, -1)), (anti, (-1, 1, 1))):
+    for group, signs, extra in ((sym, (1, -1, -1), equipment), (anti, (-1, 1, 1), [])):
         start = len(cols)
         for i in group:
             col = np.zeros(n)
@@ -127,6 +132,11 @@ def _split(units: Units) -> tuple[Block, ...] | None:
             col[nc + d], col[nc + 3 + d] = 1.0, sign
             cols.append(col)
             mass.append(nc + d)
+        for i in extra:
+            col = np.zeros(n)
+            col[i] = 1.0
+            cols.append(col)
+            mass.append(i)
         groups.append((np.arange(start, len(cols)), np.array(group)))
     S = np.column_stack(cols)
     W = np.linalg.inv(S)  # the combined equations: bogie rows average the two bogies'

@@ -152,7 +152,7 @@ def vehicle_system(
     vehicle = as_vehicle(vehicle)
     eom = physical_model(vehicle, model, n_bending=n_bending)
     points = carbody_points(vehicle, at, x)
-    nb = eom.n_dof - 8
+    nb = eom.n_carbody - 2
     A, B = first_order(eom)
     shape = carbody_shape(vehicle, [p[1] for p in points], nb)
     C_w, D_w, C_a, D_a = output_rows(eom, A, B, shape)

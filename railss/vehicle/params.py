@@ -18,6 +18,7 @@ from typing import Any
 
 from ..errors import InputError, ParameterError
 from ..realvalue import as_real, finite_real
+from .equipment import as_equipment, check_equipment, equipment_replace
 from .modaldata import BeamCarbody, ModalCarbody
 
 __all__ = [
@@ -129,7 +130,10 @@ class Vehicle:
         and the rule.
     InputError
         ``carbody`` is not a carbody description, or its modal data do not
-        reach both pivots (named after the modes' source, e.g. ``--modes``).
+        reach both pivots (named after the modes' source, e.g. ``--modes``);
+        ``equipment`` is not a tuple of items, or an item is heavier than the
+        carbody (all of them together too) or lies beyond ``L``
+        (:func:`railss.vehicle.equipment.check_equipment`).
     """
 
     m_c: float = _p(34000.0, "carbody mass [kg]; Table 1: 34000 kg")
@@ -168,8 +172,10 @@ class Vehicle:
     )
     zeta_s: float = _p(0.015, "carbody modal damping ratio [-]; implied by Table 1's c_m2, c_m3")
     carbody: BeamCarbody | ModalCarbody = _PAPER_CARBODY
+    equipment: tuple = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "equipment", as_equipment(self.equipment))
         for f in _parameter_fields():
             value = finite_real(f.name, getattr(self, f.name))
             object.__setattr__(self, f.name, value)
@@ -202,6 +208,8 @@ class Vehicle:
             raise InputError(
                 "carbody", self.carbody, "must be a railss.BeamCarbody or railss.ModalCarbody"
             )
+        if self.equipment:
+            check_equipment(self.equipment, self.m_c, self.L)
 
     # ------------------------------------------------------------------ derived
     @property
@@ -346,9 +354,12 @@ class Vehicle:
         ----------
         **changes : float
             New values by public name (and ``carbody``, a carbody
-            description).  ``zeta_c`` and ``zeta_b`` are accepted
-            too: they set ``c_zc`` and ``c_zb`` through eq. (32), applied after
-            the other changes (so with the new stiffness and mass).
+            description, and ``equipment``, a tuple of items).  ``zeta_c`` and
+            ``zeta_b`` are accepted too: they set ``c_zc`` and ``c_zb`` through
+            eq. (32), applied after the other changes (so with the new
+            stiffness and mass).  So are an equipment item's parameters,
+            ``eq<i>_mass``, ``eq<i>_freq``, ``eq<i>_zeta`` and ``eq<i>_x``
+            (:mod:`railss.vehicle.equipment`), applied after ``equipment``.
 
         Returns
         -------
@@ -361,12 +372,18 @@ class Vehicle:
             For an unknown name or a value that breaks a rule of
             :class:`Vehicle`; the message names the parameter.
         """
-        unknown = sorted(set(changes) - set(PARAMETER_NAMES) - set(KNOBS) - {"carbody"})
+        other = set(changes) - set(PARAMETER_NAMES) - set(KNOBS) - {"carbody", "equipment"}
+        items = {n: changes.pop(n) for n in sorted(other) if n.startswith("eq")}
+        unknown = sorted(set(changes) & other)
         if unknown:
             raise ParameterError(
                 unknown[0], changes[unknown[0]], f"is not a parameter; known: {_known()}"
             )
         knobs = {k: changes.pop(k) for k in KNOBS if k in changes}
+        if items:
+            changes["equipment"] = equipment_replace(
+                as_equipment(changes.get("equipment", self.equipment)), items
+            )
         vehicle = dataclasses.replace(self, **changes) if changes else self
         return vehicle.with_damping_ratios(**knobs) if knobs else vehicle
 
@@ -419,7 +436,7 @@ class Vehicle:
 
 
 def _parameter_fields() -> tuple[dataclasses.Field, ...]:
-    return tuple(f for f in dataclasses.fields(Vehicle) if f.name != "carbody")
+    return tuple(f for f in dataclasses.fields(Vehicle) if f.name not in ("carbody", "equipment"))
 
 
 PARAMETER_NAMES: tuple[str, ...] = tuple(f.name for f in _parameter_fields())
@@ -459,7 +476,7 @@ def parameter_range(name: str) -> tuple[float, float]:
 
 
 def _known() -> str:
-    return ", ".join((*PARAMETER_NAMES, *KNOBS))
+    return ", ".join((*PARAMETER_NAMES, *KNOBS, "eq<i>_mass|freq|zeta|x"))
 
 
 def parameter_doc(name: str) -> str:
