@@ -13,6 +13,7 @@ from ..errors import InputError
 from ..progress import progress_enabled
 from ..track.spectra import MAX_SPEED_KMH, MIN_SPEED_KMH, check_speed, track_constant
 from ..track.standard import TRACK_ALIASES, TRACK_SPECTRA, track_spectrum
+from ..vehicle.equipment import Equipment, parse_equipment_name
 from ..vehicle.modaldata import MAX_BENDING, BeamCarbody, read_modal_file
 from ..vehicle.paramfile import merge_settings, read_values, read_vehicle
 from ..vehicle.params import Vehicle
@@ -31,6 +32,7 @@ __all__ = [
     "emit_json",
     "engine_from",
     "option_names",
+    "parse_equipment",
     "parse_range",
     "parse_speed",
     "parse_values",
@@ -155,7 +157,9 @@ def parse_values(text: str, *, name: str = "--values") -> tuple[float, ...]:
 
 
 def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
-    """``--params FILE``, repeatable ``--set NAME=VALUE``, ``--modes FILE`` and ``--bending N``.
+    """``--params FILE``, ``--set NAME=VALUE``, ``--equipment``, ``--modes FILE``, ``--bending N``.
+
+    ``--set`` and ``--equipment MASS:FREQ_HZ:ZETA:X`` are repeatable.
 
     Parameters
     ----------
@@ -169,7 +173,16 @@ def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         action="append",
         default=[],
-        help="override one parameter (or zeta_c, zeta_b); repeatable, the later value wins",
+        help="override one parameter (or zeta_c, zeta_b, or an equipment item's eq1_mass, "
+        "eq1_freq, eq1_zeta, eq1_x); repeatable, the later value wins",
+    )
+    group.add_argument(
+        "--equipment",
+        metavar="MASS:FREQ_HZ:ZETA:X",
+        action="append",
+        default=[],
+        help="suspended equipment item: mass [kg], mount frequency [Hz], damping ratio, "
+        "position from the front end [m]; repeatable, after the items of --params",
     )
     group.add_argument(
         "--scale-inertia",
@@ -361,21 +374,64 @@ def vehicle_from(args: argparse.Namespace) -> Vehicle:
     Vehicle
         Table 1 with the file's values and the overrides applied, and its
         carbody: the modes of ``--modes`` (the first ``--bending``), or the
-        uniform beam with ``--bending`` modes (2 by default).
+        uniform beam with ``--bending`` modes (2 by default); its equipment:
+        the file's ``[[equipment]]`` items, then those of ``--equipment``
+        (``--set eq<i>_...`` changes them, counted in that order).
     """
     values = {}
     if args.params is not None:
         read_vehicle(args.params, option="--params")  # errors in the file name the file
         values = read_values(args.params, option="--params")
+    texts = getattr(args, "equipment", None) or ()
+    items = [parse_equipment(text) for text in texts]
+    first = len(values.get("equipment", ()))  # the file's items come first
+    if items:
+        values["equipment"] = (*values.get("equipment", ()), *items)
     values = merge_settings(values, args.set)
     scaled = bool(getattr(args, "scale_inertia", False))
     if scaled:
         values = scale_inertia(values)
-    vehicle = Vehicle().replace(**values)
+    try:
+        vehicle = Vehicle().replace(**values)
+    except InputError as exc:
+        found = parse_equipment_name(exc.name)
+        set_names = {t.partition("=")[0].strip() for t in args.set}
+        if found is None or not first <= found[0] < first + len(texts) or exc.name in set_names:
+            raise
+        raise InputError("--equipment", texts[found[0] - first], exc.rule) from None
     for note in vehicle_notes(values, scaled=scaled):  # stdout and the status are unchanged
         print(note, file=sys.stderr)
     carbody = _carbody(getattr(args, "modes", None), getattr(args, "bending", None))
     return vehicle if carbody is None else vehicle.replace(carbody=carbody)
+
+
+def parse_equipment(text: str) -> Equipment:
+    """One ``--equipment MASS:FREQ_HZ:ZETA:X`` item.
+
+    Parameters
+    ----------
+    text : str
+        Mass (kg), mount frequency (Hz), damping ratio and position from the
+        front end (m), colon-separated.
+
+    Returns
+    -------
+    Equipment
+        Checked on its own; the vehicle checks it against ``m_c`` and ``L``.
+
+    Raises
+    ------
+    InputError
+        Named ``--equipment``, with the rule broken.
+    """
+    parts = str(text).split(":")
+    if len(parts) != 4:
+        raise InputError("--equipment", text, "must be MASS:FREQ_HZ:ZETA:X (4 numbers)")
+    values = [_finite("--equipment", text, p.strip()) for p in parts]
+    try:
+        return Equipment(*values)
+    except InputError as exc:
+        raise InputError("--equipment", text, f"{exc.name.split('.')[-1]} {exc.rule}") from None
 
 
 def _carbody(modes: str | None, bending: str | None):

@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import InputError
 from ..track.excitation import track_A
 from ..track.spectra import check_speed, track_constant
+from ..vehicle.equipment import parse_equipment_name
 from ..vehicle.modaldata import ModalCarbody
 from ..vehicle.params import KNOB_PAIRS, KNOBS, PARAMETER_NAMES, Vehicle, parameter_range
 
@@ -36,7 +37,9 @@ __all__ = [
 
 SWEEPABLE: tuple[str, ...] = (*PARAMETER_NAMES, *KNOBS, "speed_kmh", "track_A", "skyhook")
 """Names that can be swept: the vehicle parameters, zeta_c, zeta_b, speed, track A and
-``skyhook``, the gain C >= 0 (N·s/m) of :func:`railss.active.controllers.skyhook` at the pivots."""
+``skyhook``, the gain C >= 0 (N·s/m) of :func:`railss.active.controllers.skyhook` at the pivots;
+besides these, an equipment item's ``eq<i>_mass``, ``eq<i>_freq``, ``eq<i>_zeta`` and
+``eq<i>_x`` (:mod:`railss.vehicle.equipment`), checked on the base vehicle."""
 
 ALIASES = {"speed": "speed_kmh", "A": "track_A"}
 """Short names accepted for the speed and track axes."""
@@ -134,8 +137,9 @@ def _normalise_axes(axes) -> list[tuple[str, tuple[float, ...]]]:
         except (TypeError, ValueError):
             raise InputError("axes", item, "each axis must be a (name, values) pair") from None
         name = ALIASES.get(raw_name, raw_name)
-        if name not in SWEEPABLE:
-            raise InputError("param", raw_name, f"cannot be swept; known: {', '.join(SWEEPABLE)}")
+        if name not in SWEEPABLE and parse_equipment_name(name) is None:
+            known = ", ".join((*SWEEPABLE, "eq<i>_mass|freq|zeta|x"))
+            raise InputError("param", raw_name, f"cannot be swept; known: {known}")
         if name in seen:
             raise InputError("param", raw_name, "is swept twice")
         twin = KNOB_PAIRS.get(name)
@@ -381,7 +385,7 @@ def _vehicles(base: Vehicle, names: tuple[str, ...], rows: list) -> list:
     directly from the base's checked fields and the grid's finite floats; it
     equals ``base.replace(**settings)``.
     """
-    fast = not any(n in KNOBS for n in names)
+    fast = not any(n in KNOBS or n.startswith("eq") for n in names)
     ranges = {n: parameter_range(n) for n in names} if fast else {}
     fields = base.__dict__
     out = []

@@ -40,6 +40,7 @@ from ..progress import progress_enabled
 from ..ride.comfort_index import METHODS
 from ..track.standard import track_spectrum
 from ..vehicle.carbody import carbody_points
+from ..vehicle.equipment import parameter_value
 from ..vehicle.params import Vehicle
 from .cases import ALIASES, CaseTable, grid_axes
 from .chunks import BATCH, DEFAULT_PROFILE_POINTS, Study, _pair, _run_chunk
@@ -146,6 +147,12 @@ def sweep(
         study = replace(study, method=method, track=track)
     full_axes = grid_axes(axes, speeds_kmh=speeds_kmh, track=track)
     table = CaseTable.from_axes(full_axes)
+    for name in table.names:  # an equipment item the base vehicle lacks: refused now
+        if name.startswith("eq"):
+            try:
+                parameter_value(study.vehicle, name)
+            except InputError as exc:
+                raise InputError("param", name, exc.rule) from None
     if "L" not in table.names:  # positions against L now; per case when L is swept
         carbody_points(study.vehicle, None, study.x)
     if engine is None:  # a bar when stderr is a terminal (railss.progress)

@@ -2,12 +2,21 @@
 
 A parameter file is a flat TOML table whose keys are the public parameter
 names of :class:`railss.vehicle.params.Vehicle` (plus the knobs ``zeta_c`` and
-``zeta_b``).  A missing key keeps its Table 1 value::
+``zeta_b``), and an array of ``[[equipment]]`` tables, one per suspended
+equipment item (:mod:`railss.vehicle.equipment`), each with its ``mass`` (kg),
+``frequency_hz``, ``zeta`` and ``x`` (m from the front end).  A missing key
+keeps its Table 1 value; without ``[[equipment]]`` there is none::
 
     # my_vehicle.toml
     EI = 2.5e9
     c_zc = 20000.0
     zeta_b = 0.15
+
+    [[equipment]]       # a transformer under the centre, on 8 Hz mounts
+    mass = 3000.0
+    frequency_hz = 8.0
+    zeta = 0.1
+    x = 13.2
 """
 
 from __future__ import annotations
@@ -19,6 +28,7 @@ import tomllib
 from ..errors import ParameterError, ParameterFileError
 from ..io.inputfile import read_input
 from ..io.output import write_atomic
+from .equipment import Equipment, as_equipment, parse_equipment_name
 from .params import KNOB_PAIRS, KNOBS, PARAMETER_NAMES, Vehicle
 
 __all__ = [
@@ -46,7 +56,8 @@ def read_values(path: str | os.PathLike, *, option: str | None = None) -> dict[s
     Returns
     -------
     dict of str to float
-        The file's entries, in the file's order.
+        The file's entries, in the file's order; ``[[equipment]]`` as the
+        entry ``equipment``, a tuple of :class:`~railss.vehicle.equipment.Equipment`.
 
     Raises
     ------
@@ -56,7 +67,9 @@ def read_values(path: str | os.PathLike, *, option: str | None = None) -> dict[s
     ParameterFileError
         The file is not valid TOML, holds a nested table, an unknown key, a
         non-number, or both a damper and its knob (``c_zc`` and ``zeta_c``,
-        ``c_zb`` and ``zeta_b``); the message names the file and the key.
+        ``c_zb`` and ``zeta_b``), or an ``[[equipment]]`` table with a
+        missing, unknown or bad entry (named ``equipment[<i>].<key>``, from
+        1); the message names the file and the key.
     """
     text = read_input(path, option=option or "path", what="parameter file")
     try:
@@ -66,6 +79,9 @@ def read_values(path: str | os.PathLike, *, option: str | None = None) -> dict[s
             path, None, os.fspath(path), f"not a valid TOML file ({exc})", option=option
         ) from None
     for key, value in data.items():
+        if key == "equipment":
+            data[key] = _equipment_tables(path, value, option)
+            continue
         if isinstance(value, dict):
             raise ParameterFileError(
                 path, key, "[table]", "tables are not allowed; use a flat table", option=option
@@ -84,6 +100,37 @@ def read_values(path: str | os.PathLike, *, option: str | None = None) -> dict[s
                 option=option,
             )  # fmt: skip
     return dict(data)
+
+
+def _equipment_tables(path, tables, option) -> tuple[Equipment, ...]:
+    """The items of the ``[[equipment]]`` tables of a parameter file."""
+    if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
+        raise ParameterFileError(
+            path, "equipment", tables, "must be an array of [[equipment]] tables", option=option
+        )
+    items = []
+    for i, table in enumerate(tables, start=1):
+        for key in ("mass", "frequency_hz", "zeta", "x"):
+            value = table.get(key)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                rule = "missing" if key not in table else "must be a number"
+                raise ParameterFileError(
+                    path, f"equipment[{i}].{key}", value, rule, option=option
+                )
+        for key in table:
+            if key not in ("mass", "frequency_hz", "zeta", "x"):
+                raise ParameterFileError(
+                    path, f"equipment[{i}].{key}", table[key],
+                    "unknown key; an item has mass, frequency_hz, zeta, x", option=option,
+                )  # fmt: skip
+        try:
+            items.append(as_equipment([table])[0])
+        except ParameterError as exc:
+            field = exc.name.removeprefix("equipment.")
+            raise ParameterFileError(
+                path, f"equipment[{i}].{field}", exc.value, exc.rule, option=option
+            ) from None
+    return tuple(items)
 
 
 def read_vehicle(
@@ -118,7 +165,11 @@ def read_vehicle(
     try:
         return base.replace(**values)
     except ParameterError as exc:
-        raise ParameterFileError(path, exc.name, exc.value, exc.rule, option=option) from None
+        name = exc.name
+        found = parse_equipment_name(name)
+        if found is not None:  # an item checked on the vehicle: named as in the file
+            name = f"equipment[{found[0] + 1}].{found[1]}"
+        raise ParameterFileError(path, name, exc.value, exc.rule, option=option) from None
 
 
 def write_vehicle(vehicle: Vehicle, path: str | os.PathLike) -> None:
@@ -131,12 +182,16 @@ def write_vehicle(vehicle: Vehicle, path: str | os.PathLike) -> None:
     Parameters
     ----------
     vehicle : Vehicle
-        The vehicle; its :meth:`~railss.vehicle.params.Vehicle.to_dict` is written.
+        The vehicle; its :meth:`~railss.vehicle.params.Vehicle.to_dict` is
+        written, then an ``[[equipment]]`` table per equipment item.
     path : str or os.PathLike
         The file; :func:`read_vehicle` reads it back to an equal vehicle.
     """
     lines = ["# railss vehicle parameters (SI units, per spring element as in eqs. 8-14)"]
     lines += [f"{name} = {value!r}" for name, value in vehicle.to_dict().items()]
+    for item in vehicle.equipment:
+        lines += ["", "[[equipment]]"]
+        lines += [f"{key} = {value!r}" for key, value in item.to_dict().items()]
     write_atomic(path, "\n".join(lines) + "\n", option="path")
 
 
@@ -146,7 +201,9 @@ def parse_setting(text: str) -> tuple[str, float]:
     Parameters
     ----------
     text : str
-        ``NAME=VALUE``: a public parameter name or knob, and a finite number.
+        ``NAME=VALUE``: a public parameter name, a knob or an equipment
+        parameter (``eq1_freq``, :mod:`railss.vehicle.equipment`), and a
+        finite number.
 
     Returns
     -------
@@ -162,8 +219,8 @@ def parse_setting(text: str) -> tuple[str, float]:
     name = name.strip()
     if not sep or not name:
         raise ParameterError("--set", text, "must have the form NAME=VALUE")
-    if name not in PARAMETER_NAMES and name not in KNOBS:
-        known = ", ".join((*PARAMETER_NAMES, *KNOBS))
+    if name not in PARAMETER_NAMES and name not in KNOBS and parse_equipment_name(name) is None:
+        known = ", ".join((*PARAMETER_NAMES, *KNOBS, "eq<i>_mass|freq|zeta|x"))
         raise ParameterError("--set", text, f"{name!r} is not a parameter; known: {known}")
     try:
         value = float(raw)
