@@ -21,10 +21,10 @@ import railss
 STAGES = [
     ("errors", "realvalue", "progress", "forkpool", "engine"),
     ("io.inputfile", "io.output", "io.figure"),
-    ("vehicle.beam", "vehicle.modaldata"),
+    ("vehicle.beam", "vehicle.modaldata", "vehicle.equipment"),
     ("vehicle.params", "vehicle.argument", "vehicle.paramfile"),
     ("vehicle.carbody",),
-    ("model.memo", "model.assembly", "model.sensitivity", "model.eom", "model.pm"),
+    ("model.memo", "model.assembly", "model.sensitivity", "model.eom", "model.pm", "model.mounts"),
     ("model.statespace", "model.poles", "model.modal", "model.prepared"),
     (
         "track.spectra",

@@ -89,6 +89,8 @@ def _head(data, version: str) -> list[str]:
         if not changed
         else "vehicle: " + ", ".join(f"{n} = {getattr(v, n):g}" for n in changed)
     )
+    if v.equipment:
+        title += f", with {len(v.equipment)} equipment item" + ("s" * (len(v.equipment) > 1))
     speeds = ", ".join(f"{s:g}" for s in data.speeds_kmh)
     return [
         "<!DOCTYPE html>",
@@ -156,10 +158,23 @@ def _parameters(data) -> list[str]:
         '<h2 id="parameters">Vehicle parameters</h2>',
         _table("parameters", ["name", "value (SI)", "meaning; Table 1"], rows,
                "Primary parameters (per spring element; changed values highlighted)"),
+        *_equipment(v),
         _table("derived", ["name", "value (SI)"],
                [[_txt(k), _num(val, ".6g")] for k, val in v.derived().items()],
                "Derived quantities (rho_c, eq. 32 damping ratios, eq. 5 modal values)"),
     ]  # fmt: skip
+
+
+def _equipment(v: Vehicle) -> list[str]:
+    if not v.equipment:
+        return []
+    rows = [
+        [_num(i, "d"), _num(e.mass, ".6g"), _num(e.frequency_hz, ".6g"), _num(e.zeta, ".4g"),
+         _num(e.x, ".6g"), _num(e.stiffness, ".6g"), _num(e.damping, ".6g")]
+        for i, e in enumerate(v.equipment, 1)
+    ]  # fmt: skip
+    head = ["item", "mass [kg]", "f [Hz]", "zeta", "x [m]", "k_e [N/m]", "c_e [N s/m]"]
+    return [_table("equipment", head, rows, "Suspended equipment on its mounts")]
 
 
 def _modes(data, figures: dict[str, str]) -> list[str]:
