@@ -67,7 +67,8 @@ def _beam(v: Vehicle, n: int):
             return b * (np.cos(b * xi) + np.cosh(b * xi) - r * (-np.sin(b * xi) + np.sinh(b * xi)))
 
         def d2X(xi, b=b, r=r):
-            return b * b * (-np.sin(b * xi) + np.sinh(b * xi) - r * (-np.cos(b * xi) + np.cosh(b * xi)))
+            sx, shx, cx, chx = np.sin(b * xi), np.sinh(b * xi), np.cos(b * xi), np.cosh(b * xi)
+            return b * b * (-sx + shx - r * (-cx + chx))
 
         m = v.m_c / L * quad(lambda t: X(t) ** 2, 0, L, epsabs=0, epsrel=1e-13, limit=200)[0]
         k = v.EI * quad(lambda t: d2X(t) ** 2, 0, L, epsabs=0, epsrel=1e-13, limit=200)[0]
@@ -104,7 +105,7 @@ def reference(v: Vehicle, flexible: bool = True, actuators: bool = False):
     mass = [v.m_c, v.J_c] + [m for *_, m, _ in modes] + [v.m_b, v.J_b, v.m_b] * 2
     mass += [e.mass for e in v.equipment]
     M[np.diag_indices(n)] = mass
-    for i, (X, dX, m, k) in enumerate(modes):
+    for i, (*_, m, k) in enumerate(modes):
         K[2 + i, 2 + i] += k
         C[2 + i, 2 + i] += 2 * v.zeta_s * math.sqrt(k * m)
 
@@ -170,7 +171,7 @@ def _railss_response(v, model, xs, omega):
 
 
 @pytest.mark.parametrize(
-    "items, split",
+    ("items", "split"),
     [((ITEMS[0],), 2), (ITEMS, 1), ((Equipment(900.0, 9.0, 0.0, 26.4),), 1)],
     ids=["centre", "centre+off-centre", "rear-end-undamped-mount"],
 )
@@ -189,7 +190,8 @@ def test_flexible_against_own_assembly(items, split):
     q = eom.frequency_response(OMEGA)[:, -len(items) :, :]
     ref = []
     for om in OMEGA:
-        ref.append(-(om**2) * np.linalg.solve(K + 1j * om * C - om**2 * M, R + 1j * om * P)[-len(items) :])
+        q_ref = np.linalg.solve(K + 1j * om * C - om**2 * M, R + 1j * om * P)
+        ref.append(-(om**2) * q_ref[-len(items) :])
     np.testing.assert_allclose(-(OMEGA**2)[:, None, None] * q, np.array(ref), rtol=1e-8, atol=1e-14)
 
 
@@ -204,7 +206,8 @@ def test_rigid_model_against_own_assembly():
     f_ref = np.sort(np.abs(_poles(M, C, K)[_poles(M, C, K).imag > 0])) / (2 * np.pi)
     f = modal_analysis(v, "rigid").frequencies_hz
     complex_ = [m for m in modal_analysis(v, "rigid").modes if m.damping_ratio < 1]
-    assert len(f) == 10 and len(complex_) == len(f_ref)
+    assert len(f) == 10
+    assert len(complex_) == len(f_ref)
     np.testing.assert_allclose(sorted(m.frequency_hz for m in complex_), f_ref, rtol=1e-9)
 
 
@@ -331,7 +334,8 @@ def test_matrix_derivatives_against_central_differences(name, model):
 
 def test_parameters_by_name():
     v = Vehicle(equipment=ITEMS)
-    assert parameter_value(v, "eq2_freq") == 12.0 and parameter_value(v, "k_zc") == 0.6e6
+    assert parameter_value(v, "eq2_freq") == 12.0
+    assert parameter_value(v, "k_zc") == 0.6e6
     assert v.replace(eq1_freq=7.5).equipment[0].frequency_hz == 7.5
     assert v.replace(eq1_freq=7.5).equipment[1] == ITEMS[1]
     assert list(equipment_parameters(v)) == [f"eq{i}_{f}" for i in (1, 2)
@@ -351,7 +355,7 @@ def test_parameters_by_name():
     ]:
         with pytest.raises(ParameterError, match=pattern):
             v.replace(**bad)
-    with pytest.raises(ParameterError, match="eq2_mass.*in all"):
+    with pytest.raises(ParameterError, match=r"eq2_mass.*in all"):
         Vehicle(equipment=(Equipment(20000, 8, 0.1, 3), Equipment(20000, 8, 0.1, 5)))
     with pytest.raises(ParameterError, match="equipment"):
         Vehicle(equipment=Equipment(1, 8, 0.1, 3))
@@ -370,7 +374,8 @@ def test_static_axle_loads_by_statics():
     s_axle = np.array([v.a_c + v.a_b, v.a_c - v.a_b, -v.a_c + v.a_b, -v.a_c - v.a_b])
     moment = 3000.0 * g * (v.L / 2 - 2.0) + 1000.0 * g * (v.L / 2 - 20.0)
     assert Q @ s_axle == pytest.approx(moment, rel=1e-12)
-    assert Q[0] == Q[1] and Q[2] == Q[3]  # the pivot is at the bogie's centre
+    assert Q[0] == Q[1]  # the pivot is at the bogie's centre
+    assert Q[2] == Q[3]
 
 
 # ------------------------------------------------------------ files and CLI
@@ -417,5 +422,6 @@ def test_cli_equipment(capsys, tmp_path):
     ]:
         assert main(["comfort", "--speed", "200", "--equipment", bad]) == 2
         captured = capsys.readouterr()
-        assert captured.out == "" and message in captured.err
+        assert captured.out == ""
+        assert message in captured.err
         assert len(captured.err.strip().splitlines()) == 1

@@ -13,10 +13,10 @@ from ..errors import InputError
 from ..progress import progress_enabled
 from ..track.spectra import MAX_SPEED_KMH, MIN_SPEED_KMH, check_speed, track_constant
 from ..track.standard import TRACK_ALIASES, TRACK_SPECTRA, track_spectrum
-from ..vehicle.equipment import Equipment, parse_equipment_name
 from ..vehicle.modaldata import MAX_BENDING, BeamCarbody, read_modal_file
-from ..vehicle.paramfile import merge_settings, read_values, read_vehicle
+from ..vehicle.paramfile import read_values, read_vehicle
 from ..vehicle.params import Vehicle
+from .equipment import equipped_vehicle
 from .provenance import scale_inertia, vehicle_notes
 from .ranges import parse_range
 
@@ -32,7 +32,6 @@ __all__ = [
     "emit_json",
     "engine_from",
     "option_names",
-    "parse_equipment",
     "parse_range",
     "parse_speed",
     "parse_values",
@@ -382,56 +381,13 @@ def vehicle_from(args: argparse.Namespace) -> Vehicle:
     if args.params is not None:
         read_vehicle(args.params, option="--params")  # errors in the file name the file
         values = read_values(args.params, option="--params")
-    texts = getattr(args, "equipment", None) or ()
-    items = [parse_equipment(text) for text in texts]
-    first = len(values.get("equipment", ()))  # the file's items come first
-    if items:
-        values["equipment"] = (*values.get("equipment", ()), *items)
-    values = merge_settings(values, args.set)
     scaled = bool(getattr(args, "scale_inertia", False))
-    if scaled:
-        values = scale_inertia(values)
-    try:
-        vehicle = Vehicle().replace(**values)
-    except InputError as exc:
-        found = parse_equipment_name(exc.name)
-        set_names = {t.partition("=")[0].strip() for t in args.set}
-        if found is None or not first <= found[0] < first + len(texts) or exc.name in set_names:
-            raise
-        raise InputError("--equipment", texts[found[0] - first], exc.rule) from None
+    texts = getattr(args, "equipment", None) or ()
+    vehicle, values = equipped_vehicle(values, args.set, texts, scale_inertia if scaled else None)
     for note in vehicle_notes(values, scaled=scaled):  # stdout and the status are unchanged
         print(note, file=sys.stderr)
     carbody = _carbody(getattr(args, "modes", None), getattr(args, "bending", None))
     return vehicle if carbody is None else vehicle.replace(carbody=carbody)
-
-
-def parse_equipment(text: str) -> Equipment:
-    """One ``--equipment MASS:FREQ_HZ:ZETA:X`` item.
-
-    Parameters
-    ----------
-    text : str
-        Mass (kg), mount frequency (Hz), damping ratio and position from the
-        front end (m), colon-separated.
-
-    Returns
-    -------
-    Equipment
-        Checked on its own; the vehicle checks it against ``m_c`` and ``L``.
-
-    Raises
-    ------
-    InputError
-        Named ``--equipment``, with the rule broken.
-    """
-    parts = str(text).split(":")
-    if len(parts) != 4:
-        raise InputError("--equipment", text, "must be MASS:FREQ_HZ:ZETA:X (4 numbers)")
-    values = [_finite("--equipment", text, p.strip()) for p in parts]
-    try:
-        return Equipment(*values)
-    except InputError as exc:
-        raise InputError("--equipment", text, f"{exc.name.split('.')[-1]} {exc.rule}") from None
 
 
 def _carbody(modes: str | None, bending: str | None):

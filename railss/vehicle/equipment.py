@@ -134,7 +134,12 @@ class Equipment:
         dict of str to float
             ``{"mass", "frequency_hz", "zeta", "x"}``, SI.
         """
-        return {"mass": self.mass, "frequency_hz": self.frequency_hz, "zeta": self.zeta, "x": self.x}
+        return {
+            "mass": self.mass,
+            "frequency_hz": self.frequency_hz,
+            "zeta": self.zeta,
+            "x": self.x,
+        }
 
 
 def as_equipment(items: object) -> tuple[Equipment, ...]:
@@ -166,7 +171,9 @@ def as_equipment(items: object) -> tuple[Equipment, ...]:
     try:
         listed = list(items)  # type: ignore[call-overload]
     except TypeError:
-        raise ParameterError("equipment", items, "must be a tuple of railss.Equipment items") from None
+        raise ParameterError(
+            "equipment", items, "must be a tuple of railss.Equipment items"
+        ) from None
     out = []
     for item in listed:
         if isinstance(item, Equipment):
@@ -175,9 +182,7 @@ def as_equipment(items: object) -> tuple[Equipment, ...]:
             unknown = sorted(set(item) - set(_UNITS))
             missing = [k for k in _UNITS if k not in item]
             if unknown or missing:
-                rule = (
-                    f"has the unknown key {unknown[0]!r}" if unknown else f"lacks {missing[0]!r}"
-                )
+                rule = f"has the unknown key {unknown[0]!r}" if unknown else f"lacks {missing[0]!r}"
                 raise ParameterError(
                     "equipment", dict(item), f"{rule}; an item has mass, frequency_hz, zeta, x"
                 )
@@ -186,7 +191,9 @@ def as_equipment(items: object) -> tuple[Equipment, ...]:
             out.append(Equipment(*item))
         else:
             raise ParameterError(
-                "equipment", item, "each item must be a railss.Equipment(mass, frequency_hz, zeta, x)"
+                "equipment",
+                item,
+                "each item must be a railss.Equipment(mass, frequency_hz, zeta, x)",
             )
     return tuple(out)
 

@@ -114,9 +114,7 @@ def _equipment_tables(path, tables, option) -> tuple[Equipment, ...]:
             value = table.get(key)
             if isinstance(value, bool) or not isinstance(value, int | float):
                 rule = "missing" if key not in table else "must be a number"
-                raise ParameterFileError(
-                    path, f"equipment[{i}].{key}", value, rule, option=option
-                )
+                raise ParameterFileError(path, f"equipment[{i}].{key}", value, rule, option=option)
         for key in table:
             if key not in ("mass", "frequency_hz", "zeta", "x"):
                 raise ParameterFileError(
