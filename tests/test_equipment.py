@@ -425,3 +425,12 @@ def test_cli_equipment(capsys, tmp_path):
         assert captured.out == ""
         assert message in captured.err
         assert len(captured.err.strip().splitlines()) == 1
+
+
+def test_sweep_of_length_or_mass_checks_the_items():
+    # an item beyond a shortened carbody, or heavier than a lightened one, fails its case
+    v = Vehicle(equipment=(Equipment(2000.0, 8.0, 0.1, 25.0),))
+    sw = railss.sweep({"L": [24.0, 26.4], "m_c": [1500.0, 34000.0]}, v, models="flexible")
+    assert [f.case for f in sw.failures] == [0, 1, 2]
+    assert "eq1_x = 25.0: must satisfy 0 <= x <= L = 24 m" in sw.failures[1].error
+    assert "eq1_mass = 2000.0: must be <= the carbody mass" in sw.failures[0].error

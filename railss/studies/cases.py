@@ -374,6 +374,8 @@ def _surely_valid(base: Vehicle, changes: dict, ranges: dict) -> bool:
             return False
     if isinstance(base.carbody, ModalCarbody) and ("L" in changes or "a_c" in changes):
         return False
+    if base.equipment and ("L" in changes or "m_c" in changes):  # the items' own rules
+        return False
     get = changes.get
     return get("a_b", base.a_b) < get("a_c", base.a_c) < get("L", base.L) / 2
 
