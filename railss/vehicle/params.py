@@ -119,6 +119,9 @@ class Vehicle:
         them, or modal data (:func:`railss.vehicle.modaldata.read_modal_file`).  With
         modal data ``EI`` and ``zeta_s`` are not used; ``m_c`` and ``J_c``
         still give the rigid bounce and pitch.
+    equipment : tuple of Equipment
+        Suspended equipment items (:mod:`railss.vehicle.equipment`), one
+        degree of freedom each; none by default.
 
     Raises
     ------
@@ -131,9 +134,8 @@ class Vehicle:
     InputError
         ``carbody`` is not a carbody description, or its modal data do not
         reach both pivots (named after the modes' source, e.g. ``--modes``);
-        ``equipment`` is not a tuple of items, or an item is heavier than the
-        carbody (all of them together too) or lies beyond ``L``
-        (:func:`railss.vehicle.equipment.check_equipment`).
+        ``equipment`` is not a tuple of items, or breaks
+        :func:`railss.vehicle.equipment.check_equipment`.
     """
 
     m_c: float = _p(34000.0, "carbody mass [kg]; Table 1: 34000 kg")
