@@ -231,6 +231,7 @@ def test_top_level_exports_resolve():
 PACKAGE_ENTRY_POINTS = {
     "model.statespace": {"vehicle_system", "pm_systems"},
     "model.modal": {"modal_analysis"},
+    "model.mounts": {"equipment_derivatives"},
     "track.measured": {"parse_track"},
     "covariance.spectral": {"spectral_model"},
     "covariance.band": {"band_covariance"},
