@@ -434,3 +434,23 @@ def test_sweep_of_length_or_mass_checks_the_items():
     assert [f.case for f in sw.failures] == [0, 1, 2]
     assert "eq1_x = 25.0: must satisfy 0 <= x <= L = 24 m" in sw.failures[1].error
     assert "eq1_mass = 2000.0: must be <= the carbody mass" in sw.failures[0].error
+
+
+def test_gradients_with_equipment_against_central_differences():
+    # railss.comfort(gradient=...) on an equipped vehicle, N_MV and Q_ratio (the static
+    # load with the items' share), against central differences of the values themselves
+    v = Vehicle(equipment=(_absorber(), ITEMS[1]))
+    names = ["eq1_mass", "eq1_freq", "eq2_zeta", "k_zc", "m_c"]
+    res = comfort(v, 250, gradient=names, suspension=True, at="rear")
+    q1 = next(s for s in res.suspension if s.name == "Q_ratio1")
+    for name in names:
+        p = parameter_value(v, name)
+        h = 1e-4 * abs(p)
+        up = comfort(v.replace(**{name: p + h}), 250, suspension=True, at="rear")
+        dn = comfort(v.replace(**{name: p - h}), 250, suspension=True, at="rear")
+        fd = (up.rows[0].N_MV - dn.rows[0].N_MV) / (2 * h)
+        assert res.rows[0].gradient[name] == pytest.approx(fd, rel=1e-6, abs=1e-6 * h), name
+        qu, qd = (next(s.rms for s in r.suspension if s.name == "Q_ratio1") for r in (up, dn))
+        assert q1.gradient[name] == pytest.approx((qu - qd) / (2 * h), rel=1e-5), name
+    with pytest.raises(InputError, match=r"eq1_x.*moves an equipment mount"):
+        comfort(v, 250, gradient=["eq1_x"])

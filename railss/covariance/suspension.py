@@ -31,6 +31,8 @@ from ..model.sensitivity import coefficient_tangents, first_order_tangents
 from ..model.statespace import first_order
 from ..track.excitation import axle_offsets
 from ..vehicle.carbody import carbody_shape
+from ..vehicle.equipment import parse_equipment_name
+from ..vehicle.equipment import static_axle_loads as equipment_axle_loads
 from ..vehicle.params import Vehicle
 from .gradient import Channel
 
@@ -38,6 +40,7 @@ __all__ = [
     "G_ACCEL",
     "LOAD_SHARES",
     "SUSPENSION_OUTPUTS",
+    "load_tangent",
     "passive_channels",
     "static_axle_loads",
     "suspension_rows",
@@ -69,8 +72,40 @@ LOAD_TANGENTS: dict[str, Callable[[Vehicle], np.ndarray]] = {
 """Parameter -> derivative of :func:`static_axle_loads` (N per unit); others have none."""
 
 
+def load_tangent(name: str) -> Callable[[Vehicle], np.ndarray]:
+    """The derivative of :func:`static_axle_loads` with respect to a parameter, N per unit.
+
+    :data:`LOAD_TANGENTS`, and an equipment item's mass (its statical share
+    on each axle); zero for any other parameter.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    callable
+        ``f(vehicle) -> ndarray, shape (4,)``.
+    """
+    if name in LOAD_TANGENTS:
+        return LOAD_TANGENTS[name]
+    found = parse_equipment_name(name)
+    if found is not None and found[1] == "mass":
+
+        def share(vehicle: Vehicle) -> np.ndarray:
+            item = vehicle.equipment[found[0]]
+            s = 0.5 + (vehicle.L / 2 - item.x) / (2 * vehicle.a_c)  # on the front pivot
+            return G_ACCEL / 2 * np.array([s, s, 1 - s, 1 - s])
+
+        return share
+    return lambda vehicle: np.zeros(4)
+
+
 def static_axle_loads(vehicle: Vehicle) -> np.ndarray:
     """The static load on each axle, N: ``(m_c/2 + m_b) g / 2`` plus :data:`LOAD_SHARES`.
+
+    With equipment, its share by statics
+    (:func:`railss.vehicle.equipment.static_axle_loads`).
 
     Parameters
     ----------
@@ -81,6 +116,8 @@ def static_axle_loads(vehicle: Vehicle) -> np.ndarray:
     ndarray, shape (4,)
     """
     base = np.full(4, (vehicle.m_c / 2 + vehicle.m_b) * G_ACCEL / 2)
+    if vehicle.equipment:
+        base = np.array(equipment_axle_loads(vehicle, G_ACCEL))
     return base + sum((share(vehicle) for share in LOAD_SHARES), np.zeros(4))
 
 
@@ -100,7 +137,7 @@ def suspension_rows(vehicle: Vehicle, nb: int, n_states: int) -> tuple[np.ndarra
     C : ndarray, shape (10, n_states)
     D : ndarray, shape (10, 8)
     """
-    n, nc = 8 + nb, 2 + nb
+    n, nc = 8 + nb + len(vehicle.equipment), 2 + nb
     pivots = np.array([vehicle.L / 2 - vehicle.a_c, vehicle.L / 2 + vehicle.a_c])
     w = carbody_shape(vehicle, pivots, nb)  # (2, nc)
     C, D = np.zeros((10, n_states)), np.zeros((10, 8))

@@ -13,7 +13,12 @@ For a parameter ``p`` that leaves the geometry alone, therefore,
 
 exactly.  :data:`PARAMETERS` maps each differentiable name to the function
 that gives ``(∂k, ∂c, ∂m)``: the registry is data, and a new vehicle element
-(suspended equipment, say) adds its own entries with :func:`register`.
+(suspended equipment, say) adds its own entries with :func:`register`; an
+equipment item's ``eq<i>_mass``, ``eq<i>_freq`` and ``eq<i>_zeta``
+(:mod:`railss.vehicle.equipment`) are resolved by name.  Its position
+``eq<i>_x`` changes the unit matrices and is refused, as the geometry is
+(:func:`railss.model.mounts.equipment_derivatives` gives its matrix
+derivatives).
 
 The geometry (``L``, ``a_c``, ``a_b``, ``h_c``, ``h_b``) is not in it: ``a_c``
 and ``a_b`` move the axles and so change the delays of eq. (6), and every one
@@ -29,6 +34,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..vehicle.beam import beam_modes
+from ..vehicle.equipment import parse_equipment_name
 from ..vehicle.modaldata import BeamCarbody
 from ..vehicle.params import Vehicle
 from .assembly import suspension_values
@@ -68,13 +74,14 @@ def register(name: str, tangent: Tangent) -> None:
     PARAMETERS[name] = tangent
 
 
-def _zeros(nb: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    return np.zeros(4 + nb), np.zeros(4 + nb), np.zeros(8 + nb)
+def _zeros(nb: int, ne: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Zero tangents of a model with nb flexible modes and ne equipment items."""
+    return np.zeros(4 + nb + ne), np.zeros(4 + nb + ne), np.zeros(8 + nb + ne)
 
 
 def _suspension(index: int, damper: bool) -> Tangent:
     def tangent(vehicle: Vehicle, nb: int):
-        dk, dc, dm = _zeros(nb)
+        dk, dc, dm = _zeros(nb, len(vehicle.equipment))
         (dc if damper else dk)[index] = 1.0
         return dk, dc, dm
 
@@ -84,12 +91,12 @@ def _suspension(index: int, damper: bool) -> Tangent:
 def _beam_modal(vehicle: Vehicle, nb: int) -> tuple[np.ndarray, np.ndarray]:
     """Modal masses and stiffnesses of the beam (eq. 5)."""
     k, _, m = suspension_values([vehicle], nb)
-    return m[0, 2 : 2 + nb], k[0, 4:]
+    return m[0, 2 : 2 + nb], k[0, 4 : 4 + nb]
 
 
 def _mass(name: str) -> Tangent:
     def tangent(vehicle: Vehicle, nb: int):
-        dk, dc, dm = _zeros(nb)
+        dk, dc, dm = _zeros(nb, len(vehicle.equipment))
         if name in ("m_c", "J_c"):
             dm[0 if name == "m_c" else 1] = 1.0
         else:
@@ -99,7 +106,7 @@ def _mass(name: str) -> Tangent:
             mm, km = _beam_modal(vehicle, nb)
             dmm = np.asarray(beam_modes(vehicle.L, nb).modal_mass, float) / vehicle.L
             dm[2 : 2 + nb] = dmm
-            dc[4:] = vehicle.zeta_s * np.sqrt(km / mm) * dmm
+            dc[4 : 4 + nb] = vehicle.zeta_s * np.sqrt(km / mm) * dmm
         return dk, dc, dm
 
     return tangent
@@ -113,20 +120,20 @@ def _beam_only(name: str, vehicle: Vehicle) -> None:
 
 def _EI(vehicle: Vehicle, nb: int):
     _beam_only("EI", vehicle)
-    dk, dc, dm = _zeros(nb)
+    dk, dc, dm = _zeros(nb, len(vehicle.equipment))
     if nb:
         mm, km = _beam_modal(vehicle, nb)
-        dk[4:] = np.asarray(beam_modes(vehicle.L, nb).modal_curvature, float)
-        dc[4:] = vehicle.zeta_s * np.sqrt(mm / km) * dk[4:]
+        dk[4 : 4 + nb] = np.asarray(beam_modes(vehicle.L, nb).modal_curvature, float)
+        dc[4 : 4 + nb] = vehicle.zeta_s * np.sqrt(mm / km) * dk[4 : 4 + nb]
     return dk, dc, dm
 
 
 def _zeta_s(vehicle: Vehicle, nb: int):
     _beam_only("zeta_s", vehicle)
-    dk, dc, dm = _zeros(nb)
+    dk, dc, dm = _zeros(nb, len(vehicle.equipment))
     if nb:
         mm, km = _beam_modal(vehicle, nb)
-        dc[4:] = 2 * np.sqrt(km * mm)
+        dc[4 : 4 + nb] = 2 * np.sqrt(km * mm)
     return dk, dc, dm
 
 
@@ -137,6 +144,28 @@ for _name in ("m_c", "J_c", "m_b", "J_b"):
     register(_name, _mass(_name))
 register("EI", _EI)
 register("zeta_s", _zeta_s)
+
+
+def _equipment(name: str) -> Tangent:
+    """``eq<i>_mass``, ``eq<i>_freq``, ``eq<i>_zeta``: the mount ``k_e = m ω²``, ``c_e = 2ζmω``."""
+    index, field = parse_equipment_name(name)
+
+    def tangent(vehicle: Vehicle, nb: int):
+        if index >= len(vehicle.equipment):
+            rule = f"names equipment item {index + 1}: the vehicle has {len(vehicle.equipment)}"
+            raise InputError("gradient", name, rule)
+        item = vehicle.equipment[index]
+        dk, dc, dm = _zeros(nb, len(vehicle.equipment))
+        w, m, z, j = item.omega, item.mass, item.zeta, 4 + nb + index
+        if field == "mass":
+            dk[j], dc[j], dm[8 + nb + index] = w**2, 2 * z * w, 1.0
+        elif field == "frequency_hz":  # dω/df = 2π
+            dk[j], dc[j] = 4 * np.pi * m * w, 4 * np.pi * z * m
+        else:
+            dc[j] = 2 * m * w
+        return dk, dc, dm
+
+    return tangent
 
 
 def check_parameters(names: str | Iterable[str] | None) -> tuple[str, ...]:
@@ -170,8 +199,13 @@ def check_parameters(names: str | Iterable[str] | None) -> tuple[str, ...]:
                 "delays of eq. 6): its gradient is not offered"
             )
             raise InputError("gradient", name, rule)
-        if name not in PARAMETERS:
-            rule = f"must be a continuous parameter: {', '.join(PARAMETERS)}"
+        found = parse_equipment_name(name)
+        if found is not None and found[1] == "x":
+            rule = "moves an equipment mount (the unit matrices): its gradient is not offered"
+            raise InputError("gradient", name, rule)
+        if name not in PARAMETERS and found is None:
+            known = ", ".join((*PARAMETERS, "eq<i>_mass|freq|zeta"))
+            rule = f"must be a continuous parameter: {known}"
             raise InputError("gradient", name, rule)
         if name not in out:
             out.append(name)
@@ -197,7 +231,8 @@ def coefficient_tangents(
     -------
     dk, dc, dm : ndarray
     """
-    parts = [PARAMETERS[name](vehicle, nb) for name in names]
+    parts = [PARAMETERS.get(name) or _equipment(name) for name in names]
+    parts = [tangent(vehicle, nb) for tangent in parts]
     return tuple(np.array([p[i] for p in parts]).reshape(len(parts), -1) for i in range(3))
 
 

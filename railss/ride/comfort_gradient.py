@@ -36,8 +36,8 @@ from ..covariance.gradient import (
 )
 from ..covariance.profile import variance_max
 from ..covariance.suspension import (
-    LOAD_TANGENTS,
     SUSPENSION_OUTPUTS,
+    load_tangent,
     passive_channels,
     static_axle_loads,
 )
@@ -264,7 +264,7 @@ def _suspension_rows(vehicle, model, kmh, ch, offsets, V, track, names) -> tuple
     rms = np.sqrt(var)  # (S, 10)
     drms = np.diagonal(dS, axis1=2, axis2=3) / (2 * rms)  # (q, S, 10)
     load = static_axle_loads(vehicle)
-    dload = np.array([LOAD_TANGENTS.get(n, _no_load)(vehicle) for n in names]).reshape(-1, 4)
+    dload = np.array([load_tangent(n)(vehicle) for n in names]).reshape(-1, 4)
     ratio = rms[:, 6:10] / load
     dratio = drms[:, :, 6:10] / load - ratio[None] * (dload / load)[:, None, :]
     rms = np.concatenate([rms, ratio], axis=1)
@@ -323,8 +323,3 @@ def with_design(result, vehicle, models, speeds, points, spec, standard, *design
         susp += ev.suspension
         prof += ev.profile
     return replace(result, rows=tuple(rows), suspension=tuple(susp), profile=tuple(prof))
-
-
-def _no_load(vehicle: Vehicle) -> np.ndarray:
-    """A parameter that does not change the static axle loads."""
-    return np.zeros(4)
