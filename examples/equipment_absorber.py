@@ -1,4 +1,8 @@
-"""A tuned equipment item as an absorber of the carbody's first bending at the centre.
+"""
+A tuned equipment item as a bending absorber
+============================================
+
+A tuned equipment item as an absorber of the carbody's first bending at the centre.
 
 An item of 5 % of the first bending mode's effective mass at the centre hangs
 under the carbody centre on mounts tuned by Den Hartog's rule,
