@@ -21,10 +21,10 @@ import railss
 STAGES = [
     ("errors", "realvalue", "progress", "forkpool", "engine"),
     ("io.inputfile", "io.output", "io.figure"),
-    ("vehicle.beam", "vehicle.modaldata"),
+    ("vehicle.beam", "vehicle.modaldata", "vehicle.equipment"),
     ("vehicle.params", "vehicle.argument", "vehicle.paramfile"),
     ("vehicle.carbody",),
-    ("model.memo", "model.assembly", "model.sensitivity", "model.eom", "model.pm"),
+    ("model.memo", "model.assembly", "model.sensitivity", "model.eom", "model.pm", "model.mounts"),
     ("model.statespace", "model.poles", "model.modal", "model.prepared"),
     (
         "track.spectra",
@@ -231,6 +231,7 @@ def test_top_level_exports_resolve():
 PACKAGE_ENTRY_POINTS = {
     "model.statespace": {"vehicle_system", "pm_systems"},
     "model.modal": {"modal_analysis"},
+    "model.mounts": {"equipment_derivatives"},
     "track.measured": {"parse_track"},
     "covariance.spectral": {"spectral_model"},
     "covariance.band": {"band_covariance"},

@@ -14,8 +14,9 @@ from ..progress import progress_enabled
 from ..track.spectra import MAX_SPEED_KMH, MIN_SPEED_KMH, check_speed, track_constant
 from ..track.standard import TRACK_ALIASES, TRACK_SPECTRA, track_spectrum
 from ..vehicle.modaldata import MAX_BENDING, BeamCarbody, read_modal_file
-from ..vehicle.paramfile import merge_settings, read_values, read_vehicle
+from ..vehicle.paramfile import read_values, read_vehicle
 from ..vehicle.params import Vehicle
+from .equipment import equipped_vehicle
 from .provenance import scale_inertia, vehicle_notes
 from .ranges import parse_range
 
@@ -155,7 +156,9 @@ def parse_values(text: str, *, name: str = "--values") -> tuple[float, ...]:
 
 
 def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
-    """``--params FILE``, repeatable ``--set NAME=VALUE``, ``--modes FILE`` and ``--bending N``.
+    """``--params FILE``, ``--set NAME=VALUE``, ``--equipment``, ``--modes FILE``, ``--bending N``.
+
+    ``--set`` and ``--equipment MASS:FREQ_HZ:ZETA:X`` are repeatable.
 
     Parameters
     ----------
@@ -169,7 +172,16 @@ def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         action="append",
         default=[],
-        help="override one parameter (or zeta_c, zeta_b); repeatable, the later value wins",
+        help="override one parameter (or zeta_c, zeta_b, or an equipment item's eq1_mass, "
+        "eq1_freq, eq1_zeta, eq1_x); repeatable, the later value wins",
+    )
+    group.add_argument(
+        "--equipment",
+        metavar="MASS:FREQ_HZ:ZETA:X",
+        action="append",
+        default=[],
+        help="suspended equipment item: mass [kg], mount frequency [Hz], damping ratio, "
+        "position from the front end [m]; repeatable, after the items of --params",
     )
     group.add_argument(
         "--scale-inertia",
@@ -361,17 +373,17 @@ def vehicle_from(args: argparse.Namespace) -> Vehicle:
     Vehicle
         Table 1 with the file's values and the overrides applied, and its
         carbody: the modes of ``--modes`` (the first ``--bending``), or the
-        uniform beam with ``--bending`` modes (2 by default).
+        uniform beam with ``--bending`` modes (2 by default); its equipment:
+        the file's ``[[equipment]]`` items, then those of ``--equipment``
+        (``--set eq<i>_...`` changes them, counted in that order).
     """
     values = {}
     if args.params is not None:
         read_vehicle(args.params, option="--params")  # errors in the file name the file
         values = read_values(args.params, option="--params")
-    values = merge_settings(values, args.set)
     scaled = bool(getattr(args, "scale_inertia", False))
-    if scaled:
-        values = scale_inertia(values)
-    vehicle = Vehicle().replace(**values)
+    texts = getattr(args, "equipment", None) or ()
+    vehicle, values = equipped_vehicle(values, args.set, texts, scale_inertia if scaled else None)
     for note in vehicle_notes(values, scaled=scaled):  # stdout and the status are unchanged
         print(note, file=sys.stderr)
     carbody = _carbody(getattr(args, "modes", None), getattr(args, "bending", None))
