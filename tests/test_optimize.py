@@ -168,3 +168,26 @@ def test_cli_bad_input_is_one_line_and_status_2(argv, capsys):
     out, err = capsys.readouterr()
     assert out == ""
     assert err.count("\n") == 1
+
+
+def test_an_equipment_item_is_tuned_as_an_absorber():
+    # a 1000 kg item under the centre: its mount frequency and damping tuned for the centre's
+    # worst N_MV; a 9 x 9 grid of the same two parameters, judged by railss.comfort, is the
+    # independent reference
+    from railss.vehicle.equipment import Equipment
+
+    speeds = (200.0, 300.0)
+    start = V0.replace(equipment=(Equipment(1000.0, 8.0, 0.1, V0.L / 2),))
+    bounds = {"eq1_freq": (6.0, 10.0), "eq1_zeta": (0.03, 0.3)}
+    res = railss.optimize(start, params=bounds, speeds_kmh=speeds, region="points", at=["centre"])
+
+    def worst(f, z):
+        v = V0.replace(equipment=(Equipment(1000.0, f, z, V0.L / 2),))
+        return max(r.N_MV for r in railss.comfort(v, speeds, at=["centre"]))
+
+    grid = min(worst(f, z) for f in np.linspace(6, 10, 9) for z in np.linspace(0.03, 0.3, 9))
+    assert res.objective <= grid + 1e-6
+    f, z = res.parameters["eq1_freq"], res.parameters["eq1_zeta"]
+    assert res.objective == pytest.approx(worst(f, z), rel=1e-9)
+    with pytest.raises(InputError):  # the item's position moves its mounts: no gradient
+        railss.optimize(start, params={"eq1_x": (10.0, 16.0)}, speeds_kmh=speeds)

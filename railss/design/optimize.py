@@ -33,6 +33,7 @@ from ..ride.comfort_profile import comfort_profile
 from ..standards.indices import check_index
 from ..track.spectra import as_speeds
 from ..vehicle.argument import as_vehicle
+from ..vehicle.equipment import equipment_parameters
 from ..vehicle.params import Vehicle, parameter_range
 from .epigraph import ACTIVE_TOL, Evaluation, solve_epigraph
 from .optimize_result import ConstraintValue, OptimizeResult
@@ -105,12 +106,18 @@ def _check_params(vehicle: Vehicle, params) -> tuple[tuple[str, ...], np.ndarray
     if not isinstance(params, Mapping) or not params:
         raise InputError("params", params, "must be a non-empty mapping {name: (lo, hi)}")
     names, lo, hi = [], [], []
+    equipment = equipment_parameters(vehicle)
     for name, bounds in params.items():
-        if name not in DIFFERENTIABLE:
+        if name not in DIFFERENTIABLE and not (name in equipment and not name.endswith("_x")):
             why = (
                 "moves the axles or changes the unit matrices (geometry): it has no exact gradient"
-                if name in GEOMETRY
+                if name in GEOMETRY or name in equipment
                 else f"is not a continuous parameter; known: {', '.join(DIFFERENTIABLE)}"
+                + (
+                    f", {', '.join(n for n in equipment if not n.endswith('_x'))}"
+                    if equipment
+                    else ""
+                )
             )
             raise InputError("params", name, why)
         try:
@@ -119,10 +126,18 @@ def _check_params(vehicle: Vehicle, params) -> tuple[tuple[str, ...], np.ndarray
             raise InputError(name, bounds, "bounds must be two numbers (lo, hi)") from None
         if not (math.isfinite(a) and math.isfinite(b) and a < b):
             raise InputError(name, bounds, "bounds must be finite with lo < hi")
-        low, high = parameter_range(name)
-        if a < low or b > high:
-            raise InputError(name, bounds, f"bounds must lie within [{low:g}, {high:g}]")
-        start = getattr(vehicle, name)
+        if name in equipment:  # the item's own rules, at both bounds
+            for value in (a, b):
+                try:
+                    vehicle.replace(**{name: value})
+                except InputError as err:
+                    raise InputError(name, bounds, f"bound {value:g}: {err.rule}") from None
+            start = equipment[name]
+        else:
+            low, high = parameter_range(name)
+            if a < low or b > high:
+                raise InputError(name, bounds, f"bounds must lie within [{low:g}, {high:g}]")
+            start = getattr(vehicle, name)
         if not a <= start <= b:
             raise InputError(name, bounds, f"bounds must contain the start value {start:g}")
         names.append(name)
@@ -254,7 +269,9 @@ def optimize(
         suspension=bool(limits),
     )
     problem = _Problem(vehicle, names, lo, hi, spec, tracks, limits)
-    u0 = (np.array([getattr(vehicle, n) for n in names]) - lo) / (hi - lo)
+    values0 = equipment_parameters(vehicle)
+    values0.update({n: getattr(vehicle, n) for n in names if n not in values0})
+    u0 = (np.array([float(values0[n]) for n in names]) - lo) / (hi - lo)
     kept: dict[bytes, list] = {}
 
     def evaluate(u):
@@ -274,7 +291,7 @@ def optimize(
         vehicle=best,
         start_vehicle=vehicle,
         parameters=values,
-        start_parameters={n: float(getattr(vehicle, n)) for n in names},
+        start_parameters=dict(zip(names, (lo + u0 * (hi - lo)).tolist(), strict=True)),
         bounds={n: (float(a), float(b)) for n, a, b in zip(names, lo, hi, strict=True)},
         objective=sol.final.objective,
         start_objective=sol.start.objective,
