@@ -38,7 +38,13 @@ STAGES = [
     ("standards.weighting", "standards.indices"),
     ("covariance.tables", "covariance.lyapunov", "covariance.spectral"),
     ("covariance.batched", "covariance.stacked", "covariance.integral"),
-    ("covariance.profile", "covariance.band", "covariance.gradient", "covariance.suspension"),
+    (
+        "covariance.profile",
+        "covariance.band",
+        "covariance.gradient",
+        "covariance.gradient_batch",
+        "covariance.suspension",
+    ),
     ("active.actuator", "active.plant", "active.controllers", "active.structures"),
     (
         "active.closedloop",

@@ -30,11 +30,18 @@ rational-exponential function of the poles and residues, differentiated
 term by term (:func:`covariance_tangents`), all parameters at once on a
 leading axis.  The axle delays do not depend on θ.
 
+:func:`covariance_tangents` forms the whole matrix in complex arithmetic
+over every pole; :func:`railss.covariance.gradient_batch.entry_tangents`
+forms chosen entries of the same sums in real arithmetic (what the comfort,
+suspension and profile rows use; it is checked against this one).
+
 When a shaping pole comes within a relative ``1e-3`` of a pole of ``G``
 (the residues then cancel), :func:`lyapunov_tangents` gives the same
 derivative from the Lyapunov form of the chain whose every vehicle copy is
 doubled into ``[[A, dA], [0, A]]`` (the tangent system, driven by the same
-noise); it is also the independent check of the residue route in the tests.
+noise; each tangent scaled by a power of two to the size of the system first,
+so that a parameter of large units keeps its digits); it is also the
+independent check of the residue route in the tests.
 """
 
 from __future__ import annotations
@@ -294,14 +301,26 @@ def lyapunov_tangents(
     out, dS = None, []
     for i in range(ch.dA.shape[0]):
         n = ch.A.shape[0]
-        Aa = np.block([[ch.A, ch.dA[i]], [np.zeros((n, n)), ch.A]])
-        Ba = np.vstack([ch.dB[i], ch.B])
-        Ca = np.vstack([np.hstack([ch.C, ch.dC[i]]), np.hstack([np.zeros_like(ch.C), ch.C])])
-        Da = np.vstack([ch.dD[i], ch.D])
+        # the tangent scaled by a power of two to the size of the system (a parameter of
+        # large units, EI in N·m², has a tiny tangent that the balancing would lose)
+        w = _tangent_scale(ch, i)
+        Aa = np.block([[ch.A, w * ch.dA[i]], [np.zeros((n, n)), ch.A]])
+        Ba = np.vstack([w * ch.dB[i], ch.B])
+        Ca = np.vstack([np.hstack([ch.C, w * ch.dC[i]]), np.hstack([np.zeros_like(ch.C), ch.C])])
+        Da = np.vstack([w * ch.dD[i], ch.D])
         X = _lagged_sum(offsets, V, *_chain(Aa, Ba, Ca, Da, V, track, standard))
         out = X[m:, m:]
-        dS.append(X[:m, m:] + X[m:, :m])
+        dS.append((X[:m, m:] + X[m:, :m]) / w)
     return out, np.array(dS)
+
+
+def _tangent_scale(ch: Channel, i: int) -> float:
+    """A power of two that brings tangent i to the size of (A, B, C, D) (1 for a zero tangent)."""
+    size = max(np.abs(x).max(initial=0.0) for x in (ch.A, ch.B, ch.C, ch.D))
+    tangent = max(np.abs(x[i]).max(initial=0.0) for x in (ch.dA, ch.dB, ch.dC, ch.dD))
+    if not (tangent > 0 and size > 0):
+        return 1.0
+    return float(2.0 ** np.round(np.log2(size / tangent)))
 
 
 def _lagged_sum(offsets: np.ndarray, V: float, Ab, Bb, Cs) -> np.ndarray:

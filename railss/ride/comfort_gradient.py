@@ -5,9 +5,10 @@ track and optionally a controller the values **and** the derivatives with
 respect to named parameters of
 
 * N_MV (eq. 29) and the other indices at points:
-  ``dN/dθ = 6 Φ⁻¹(0.95) φ dΣ φᵀ / (2σ)`` with ``dΣ/dθ`` of
-  :func:`railss.covariance.gradient.covariance_tangents` (a power-law index
-  ``c σ^k`` has ``k · value / σ · dσ/dθ``);
+  ``dN/dθ = 6 Φ⁻¹(0.95) φ dΣ φᵀ / (2σ)`` with ``φ dΣ φᵀ`` the tangents of
+  the variances at the points alone
+  (:func:`railss.covariance.gradient_batch.entry_tangents` on the outputs
+  mapped by φ; a power-law index ``c σ^k`` has ``k · value / σ · dσ/dθ``);
 * the maximum of N_MV along the carbody: Danskin's theorem, the derivative
   at the arg-max ``x_max`` held fixed;
 * the r.m.s. of the suspension outputs (:mod:`railss.covariance.suspension`);
@@ -28,12 +29,8 @@ import numpy as np
 
 from ..active.closedloop import closed_loop
 from ..active.loopgrad import check_controller_tangents, loop_channels
-from ..covariance.gradient import (
-    covariance_tangents,
-    lyapunov_tangents,
-    near_speeds,
-    residue_form,
-)
+from ..covariance.gradient import lyapunov_tangents, near_speeds, residue_form
+from ..covariance.gradient_batch import entry_tangents, project_form
 from ..covariance.profile import variance_max
 from ..covariance.suspension import (
     SUSPENSION_OUTPUTS,
@@ -75,6 +72,8 @@ class DesignEvaluation:
         The actuators the controller drives (``forces=True``), else empty.
     force_rms, d_force_rms : ndarray, shapes (S, F) and (q, S, F)
         r.m.s. force of each actuator, N, and its gradient.
+    variances : dict of str to ndarray
+        The variances at the points, shape (S, P), by weighting (N_MV's first).
     """
 
     names: tuple[str, ...]
@@ -88,6 +87,7 @@ class DesignEvaluation:
     force_names: tuple = ()
     force_rms: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     d_force_rms: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
+    variances: dict = field(default_factory=dict)
 
 
 def index_exponent(name: str) -> float:
@@ -111,22 +111,43 @@ def index_exponent(name: str) -> float:
     return float(k)
 
 
-def _solve(ch, offsets, V, track, standard):
-    """Σ and dΣ at each speed: the residue form, the Lyapunov form where poles meet."""
+def _solve(ch, offsets, V, track, standard, P=None, full=False):
+    """Σ and dΣ at each speed: the residue form, the Lyapunov form where poles meet.
+
+    Only what is asked for is formed (:func:`railss.covariance.gradient_batch.entry_tangents`):
+    by default the variances of the outputs ``P y`` (``P`` the identity if
+    None), shapes (S, k) and (q, S, k); with ``full`` the whole matrices,
+    (S, k, k) and (q, S, k, k).
+    """
     f = residue_form(ch, standard)
-    S, dS = covariance_tangents(f, offsets, V, track)
-    for i in np.flatnonzero(near_speeds(f, V, track)):
-        if dS.shape[0]:
-            S[i], dS[:, i] = lyapunov_tangents(ch, offsets, float(V[i]), track, standard)
+    k = f.r.shape[-1] if P is None else len(P)
+    fp = f if P is None else project_form(f, P)
+    ia, ib = np.triu_indices(k) if full else (np.arange(k), np.arange(k))
+    q, n = f.dp.shape[0], len(V)
+    near = near_speeds(f, V, track)
+    S, dS = np.empty((n, len(ia))), np.empty((q, n, len(ia)))
+    S[~near], dS[:, ~near] = entry_tangents(fp, offsets, V[~near], track, ia, ib)
+    Pm = np.eye(f.r.shape[-1]) if P is None else np.asarray(P, float)
+    for i in np.flatnonzero(near):
+        if q:
+            Si, dSi = lyapunov_tangents(ch, offsets, float(V[i]), track, standard)
         else:  # no parameters: the plain Lyapunov form (one copy of the chain)
             zero = [np.zeros((1, *a.shape)) for a in (ch.A, ch.B, ch.C, ch.D)]
             plain = ch._replace(dA=zero[0], dB=zero[1], dC=zero[2], dD=zero[3])
-            S[i] = lyapunov_tangents(plain, offsets, float(V[i]), track, standard)[0]
-    bad = ~np.isfinite(S).all(axis=(1, 2)) | ~np.isfinite(dS).all(axis=(0, 2, 3))
+            Si, dSi = lyapunov_tangents(plain, offsets, float(V[i]), track, standard)[0], None
+        S[i] = (Pm @ Si @ Pm.T)[ia, ib]
+        if q:
+            dS[:, i] = (Pm @ dSi @ Pm.T)[:, ia, ib]
+    bad = ~np.isfinite(S).all(axis=1) | ~np.isfinite(dS).all(axis=(0, 2))
     if bad.any():
         v = 3.6 * V[int(np.argmax(bad))]
         raise InputError("vehicle", "parameters", f"give a non-finite covariance at {v:g} km/h")
-    return S, dS
+    if not full:
+        return S, dS
+    Sf, dSf = np.empty((n, k, k)), np.empty((q, n, k, k))
+    Sf[:, ia, ib], Sf[:, ib, ia] = S, S
+    dSf[..., ia, ib], dSf[..., ib, ia] = dS, dS
+    return Sf, dSf
 
 
 def design_evaluation(
@@ -207,11 +228,14 @@ def design_evaluation(
     for w in weightings:
         acc, susp_ch, *rest = build(w)
         force_ch = rest[0] if rest else None
-        S, dS = _solve(acc, offsets, V, track, w)
-        Sig[w] = (S, dS)
-        form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), phi.shape[1] ** 2).T
-        var[w] = S.reshape(len(V), -1) @ form
-        dvar[w] = dS.reshape(dS.shape[0], len(V), S.shape[1] * S.shape[2]) @ form
+        if profile and w == standard:  # the whole matrix: the profile's arg-max and Danskin
+            S, dS = _solve(acc, offsets, V, track, w, full=True)
+            Sig[w] = (S, dS)
+            form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), phi.shape[1] ** 2).T
+            var[w] = S.reshape(len(V), -1) @ form
+            dvar[w] = dS.reshape(dS.shape[0], len(V), S.shape[1] * S.shape[2]) @ form
+        else:  # the variances at the points alone
+            var[w], dvar[w] = _solve(acc, offsets, V, track, w, P=phi)
     sigma = np.sqrt(var[standard])
     N, dN = _K_NMV * sigma, _K_NMV * dvar[standard] / (2 * sigma)
     index, d_index = {}, {}
@@ -230,11 +254,11 @@ def design_evaluation(
         else ()
     )
     ev = DesignEvaluation(all_names, np.array(kmh), N, dN, index, d_index, susp, prof)
+    ev = replace(ev, variances=var)
     if force_ch is None:
         return ev
-    S, dS = _solve(force_ch, offsets, V, track, None)
-    rms = np.sqrt(np.diagonal(S, axis1=1, axis2=2))  # (S, F)
-    dvar = np.diagonal(dS, axis1=2, axis2=3)  # (q, S, F)
+    S, dvar = _solve(force_ch, offsets, V, track, None)  # (S, F), (q, S, F)
+    rms = np.sqrt(S)
     # a force that is zero (a zero gain) has a zero variance gradient too: 0 there
     drms = np.divide(dvar, 2 * rms, out=np.zeros_like(dvar), where=rms > 0)
     return replace(ev, force_names=cl0.actuators, force_rms=rms, d_force_rms=drms)
@@ -259,41 +283,40 @@ def _profile_rows(vehicle, nb, model, kmh, S, dS, names) -> tuple:
 
 
 def _suspension_rows(vehicle, model, kmh, ch, offsets, V, track, names) -> tuple:
-    S, dS = _solve(ch, offsets, V, track, None)
-    var = np.diagonal(S, axis1=1, axis2=2)
+    var, dvar = _solve(ch, offsets, V, track, None)  # the diagonal alone
     rms = np.sqrt(var)  # (S, 10)
-    drms = np.diagonal(dS, axis1=2, axis2=3) / (2 * rms)  # (q, S, 10)
+    drms = dvar / (2 * rms)  # (q, S, 10)
     load = static_axle_loads(vehicle)
     dload = np.array([load_tangent(n)(vehicle) for n in names]).reshape(-1, 4)
     ratio = rms[:, 6:10] / load
     dratio = drms[:, :, 6:10] / load - ratio[None] * (dload / load)[:, None, :]
     rms = np.concatenate([rms, ratio], axis=1)
     drms = np.concatenate([drms, dratio], axis=2)
+    rms, drms = rms.tolist(), np.moveaxis(drms, 0, -1).tolist()  # Python floats, [speed][output]
     return tuple(
-        SuspensionRow(
-            v,
-            model,
-            name,
-            float(rms[i, o]),
-            unit,
-            {n: float(drms[k, i, o]) for k, n in enumerate(names)},
-        )
+        SuspensionRow(v, model, name, rms[i][o], unit, dict(zip(names, drms[i][o], strict=True)))
         for i, v in enumerate(kmh)
         for o, (name, unit) in enumerate(SUSPENSION_OUTPUTS)
     )
 
 
-def with_design(result, vehicle, models, speeds, points, spec, standard, *design):
+def with_design(result, vehicle, models, speeds, points, spec, standard, *design, rows_of=None):
     """A comfort result with gradients on its rows and the suspension and profile rows added.
 
     Parameters
     ----------
     result : ComfortResult
-        Of :func:`railss.ride.comfort_index.comfort` for these arguments.
+        Of :func:`railss.ride.comfort_index.comfort` for these arguments, or,
+        with ``rows_of``, one without rows (its method, track and indices).
     vehicle, models, speeds, points, spec, standard
         The checked arguments of that call.
     *design
         ``suspension, profile, gradient, controller, controller_gradient``.
+    rows_of : callable, optional
+        ``rows_of(model, variances) -> list of ComfortRow``: the value rows
+        made from :attr:`DesignEvaluation.variances` (the variances that
+        the gradients are computed with), so that the values are computed
+        once.
 
     Returns
     -------
@@ -311,13 +334,20 @@ def with_design(result, vehicle, models, speeds, points, spec, standard, *design
             indices=result.indices, duration=result.duration, controller=controller,
             controller_gradient=controller_gradient, suspension=suspension, profile=profile,
         )  # fmt: skip
+        if rows_of is not None:
+            for var in ev.variances.values():
+                bad = ~(np.isfinite(var) & (var >= 0)).all(axis=1)
+                if bad.any():
+                    rule = f"give a non-finite N_MV at {speeds[int(np.argmax(bad))]:g} km/h"
+                    raise InputError("vehicle", "parameters", rule)
+            rows += rows_of(model, ev.variances)
+        # Python floats by tolist(): one conversion per array, not one per entry
+        dN = np.moveaxis(ev.dN, 0, -1).tolist()  # [speed][point][parameter]
+        d_other = {ix: np.moveaxis(d, 0, -1).tolist() for ix, d in ev.d_index.items()}
         for s in range(len(speeds)):
             for p in range(len(xs)):
-                grad = {n: float(ev.dN[k, s, p]) for k, n in enumerate(ev.names)}
-                other = {
-                    ix: {n: float(d[k, s, p]) for k, n in enumerate(ev.names)}
-                    for ix, d in ev.d_index.items()
-                }
+                grad = dict(zip(ev.names, dN[s][p], strict=True))
+                other = {ix: dict(zip(ev.names, d[s][p], strict=True)) for ix, d in d_other.items()}
                 rows[i] = replace(rows[i], gradient=grad, index_gradient=other if grad else {})
                 i += 1
         susp += ev.suspension

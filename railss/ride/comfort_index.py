@@ -338,6 +338,16 @@ def comfort(
         if isinstance(controller, ScheduledController):
             rule = "takes no suspension, profile or gradient yet: give one LTI controller"
             raise InputError("controller", "a ScheduledController", rule)
+        if controller is None and method == "covariance" and actuator is None and engine is None:
+            design = (suspension, profile, gradient, None, controller_gradient)
+            # the values from the variances the gradients are computed with: computed once
+
+            def rows_of(model, var):
+                return _index_rows(model, speeds, points, var, standard, names, duration)
+
+            empty = ComfortResult((), method, A, names, duration)
+            return with_design(empty, vehicle, models, speeds, points, spec, standard, *design,
+                               rows_of=rows_of)  # fmt: skip
         if controller is not None:
             controller = controller_at(controller, None, actuator)
         result = comfort(
