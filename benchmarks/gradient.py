@@ -16,8 +16,14 @@ speeds, prints side by side in one run:
 
 Then the suspension outputs with gradients at 13 speeds (the whole 10×10
 matrix before, its diagonal now).  Each figure is the best of several runs,
-old and new interleaved so that they see the same load; wall-clock time.
+old and new interleaved so that they see the same load; wall-clock time,
+one BLAS thread (as the other benchmarks; set OPENBLAS_NUM_THREADS to
+measure with more).
 """
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads OpenBLAS
 
 import time
 
