@@ -109,3 +109,30 @@ def test_no_parameters_and_no_speeds():
     S, dS = entry_tangents(f, off, V[:0], "poor", [0], [0])
     assert S.shape == (0, 1)
     assert dS.shape == (0, 0, 1)
+
+
+def test_where_a_shaping_pole_meets_a_vehicle_pole():
+    """The Lyapunov fallback of the rows, mapped to the points, against the residue form.
+
+    With c_zc = 1e5 N·s/m and c_xc = 1e4 N·s/m the vehicle has a real pole near -68.3 rad/s;
+    the shaping pole -V Ω_c comes within 5e-4 of it (inside the fallback's 1e-3), where the
+    residue form still holds to about 1e-9.
+    """
+    from railss.ride.comfort_gradient import _solve
+    from railss.track.excitation import shaping_factor
+
+    v = Vehicle(c_zc=1e5, c_xc=1e4)
+    acc, _, off = passive_channels(v, "flexible", ["c_zc"])
+    f = residue_form(acc, "en12299")
+    pole = f.p[np.argmin(np.abs(f.p + 68.3))]
+    assert abs(pole.imag) == 0.0
+    speed = np.array([-pole.real / shaping_factor("poor")[1] * (1 + 5e-4)])
+    phi = carbody_shape(v, np.array([0.0, 13.2, 26.4]), 2)
+    var, dvar = _solve(acc, off, speed, "poor", "en12299", P=phi)  # the Lyapunov form
+    k = np.arange(3)
+    ref, dref = entry_tangents(project_form(f, phi), off, speed, "poor", k, k)
+    assert np.abs(var / ref - 1).max() < 1e-8
+    assert np.abs(dvar / dref - 1).max() < 1e-7
+    plain, _, _ = passive_channels(v, "flexible", [])
+    var0, _ = _solve(plain, off, speed, "poor", "en12299", P=phi)  # no parameters
+    assert np.abs(var0 / ref - 1).max() < 1e-8
