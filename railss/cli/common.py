@@ -198,8 +198,9 @@ def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--bending",
         metavar="N",
-        help=f"flexible carbody modes: the beam's first N (default 2, the paper's; "
-        f"0 to {MAX_BENDING}), or the first N of --modes (default all)",
+        help=f"the first N flexible carbody modes, a whole number from 0 to the modes the "
+        f"carbody has: the beam's {MAX_BENDING} (default 2, the paper's) or the modes of "
+        "--modes (default all of them); 0 is the rigid carbody",
     )
 
 

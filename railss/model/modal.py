@@ -40,6 +40,9 @@ _GROUPS = {
     "x_b1": "bogie longitudinal",
     "x_b2": "bogie longitudinal",
 }
+UNSYMMETRIC_SHARE = 0.5
+"""Share of a vehicle mode's squared shape on asymmetric carbody modes that makes it unsymmetric."""
+
 LABELS = tuple(dict.fromkeys(_GROUPS.values()))
 """The mode labels, in the order of the coordinates."""
 
@@ -76,7 +79,9 @@ class Mode:
     symmetry : str
         ``symmetric`` or ``antisymmetric`` about the carbody centre, the two
         uncoupled subsystems of eqs. (15)-(16) (the half holding more of the
-        shape; an equipment item's own motion counts in neither).
+        shape; an equipment item's own motion counts in neither), or
+        ``unsymmetric`` when at least :data:`UNSYMMETRIC_SHARE` of the shape
+        lies on asymmetric modes of modal data.
     shape : ndarray
         Mode shape in physical coordinates, real, largest component +1.
     energy_share : dict of str to float
@@ -240,19 +245,26 @@ class ModalResult:
 
 
 def _symmetry(shape: np.ndarray, coordinates: tuple[str, ...], carbody: dict[str, str]) -> str:
-    """``symmetric`` or ``antisymmetric``: the half of eqs. (15)-(16) holding more of the shape.
+    """``symmetric``, ``antisymmetric`` or ``unsymmetric``: the part of the shape that dominates.
 
-    ``carbody`` gives each flexible coordinate's symmetry (an ``asymmetric``
-    mode of modal data counts in neither half).
+    ``carbody`` gives each flexible coordinate's symmetry.  The squares of the
+    shape's entries fall into the symmetric half of eqs. (15)-(16), the
+    antisymmetric half, or the carbody's ``asymmetric`` modes (modal data).
+    A mode with at least :data:`UNSYMMETRIC_SHARE` of the squares on the
+    asymmetric modes is ``unsymmetric``; otherwise the larger half names it.
     """
     idx = {c: i for i, c in enumerate(coordinates)}
     sym = [idx["z_c"], *(idx[c] for c, s in carbody.items() if s == "symmetric")]
     anti = [idx["theta_c"], *(idx[c] for c, s in carbody.items() if s == "antisymmetric")]
+    odd = [idx[c] for c, s in carbody.items() if s == "asymmetric"]
     plus = shape[sym] @ shape[sym]
     minus = shape[anti] @ shape[anti]
+    rest = shape[odd] @ shape[odd]
     for a, b, s in (("z_b1", "z_b2", 1), ("theta_b1", "theta_b2", -1), ("x_b1", "x_b2", -1)):
         plus += (shape[idx[a]] + s * shape[idx[b]]) ** 2
         minus += (shape[idx[a]] - s * shape[idx[b]]) ** 2
+    if rest >= UNSYMMETRIC_SHARE * (plus + minus + rest):
+        return "unsymmetric"
     return "symmetric" if plus >= minus else "antisymmetric"
 
 

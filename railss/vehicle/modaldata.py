@@ -55,8 +55,14 @@ SYMMETRIES = ("symmetric", "antisymmetric", "asymmetric")
 _MODE_KEYS = ("label", "symmetry", "f_hz", "zeta", "modal_mass", "x", "shape", "slope")
 
 
-def check_bending(n_bending: object, name: str = "n_bending") -> int:
-    """A number of beam bending modes, 0 to :data:`MAX_BENDING`.
+def check_bending(
+    n_bending: object, name: str = "n_bending", *, limit: int = MAX_BENDING, owner: str = "the beam"
+) -> int:
+    """A number of flexible carbody modes: the rule of ``--bending`` and ``n_bending``.
+
+    The one rule: a whole number from 0 to the modes the carbody has, the
+    beam's :data:`MAX_BENDING` or the modes of the modal data (at most
+    :data:`MAX_MODES`); 0 is the rigid carbody.
 
     Parameters
     ----------
@@ -64,6 +70,10 @@ def check_bending(n_bending: object, name: str = "n_bending") -> int:
         The number as given.
     name : str
         The parameter or option, for the error.
+    limit : int
+        The modes the carbody has.
+    owner : str
+        Whose modes they are, for the error (``the beam``, ``--modes``).
 
     Returns
     -------
@@ -73,11 +83,12 @@ def check_bending(n_bending: object, name: str = "n_bending") -> int:
     Raises
     ------
     InputError
-        Not a whole number in range.
+        ``must be a whole number from 0 to <limit>, the modes of <owner>``.
     """
     ok = not isinstance(n_bending, bool) and isinstance(n_bending, int | float)
-    if not ok or n_bending != int(n_bending) or not 0 <= n_bending <= MAX_BENDING:
-        raise InputError(name, n_bending, f"must be a whole number from 0 to {MAX_BENDING}")
+    if not ok or n_bending != int(n_bending) or not 0 <= n_bending <= limit:
+        rule = f"must be a whole number from 0 to {limit}, the modes of {owner}"
+        raise InputError(name, n_bending, rule)
     return int(n_bending)
 
 
@@ -300,7 +311,7 @@ class ModalCarbody:
         Parameters
         ----------
         n_bending : int, optional
-            0 to :attr:`n_modes`; ``None`` means all of them.
+            0 to :attr:`n_modes` (0: the rigid carbody); ``None`` means all of them.
 
         Returns
         -------
@@ -309,16 +320,11 @@ class ModalCarbody:
         Raises
         ------
         InputError
-            ``n_bending`` is more than the modes given.
+            Not a whole number from 0 to the modes given (:func:`check_bending`).
         """
         if n_bending is None:
             return self.n_modes
-        n = check_bending(n_bending)
-        if n > self.n_modes:
-            raise InputError(
-                "n_bending", n_bending, f"must be at most {self.n_modes}, the modes of {self.name}"
-            )
-        return n
+        return check_bending(n_bending, limit=self.n_modes, owner=self.name)
 
     def check_reach(self, low: float, high: float) -> None:
         """Refuse modes whose shape does not span ``[low, high]`` (the pivots).
