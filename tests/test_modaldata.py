@@ -112,9 +112,10 @@ def test_symmetry_is_inferred_from_the_shape():
     modal = beam.replace(carbody=beam_as_modes(beam, 4, x))
     assert carbody_symmetries(modal) == carbody_symmetries(beam)
     assert carbody_symmetries(beam) == ("symmetric", "antisymmetric") * 2
-    lopsided = dataclasses.replace(
-        modal.carbody.modes[0], shape=tuple(np.asarray(modal.carbody.modes[0].shape) + 0.1 * x)
-    )
+    # a mix of the first two bending shapes: asymmetric, and still free of rigid motion
+    # (0.1 x added would be a rigid bounce and pitch, which the modal checks refuse)
+    first, second = (np.asarray(m.shape) for m in modal.carbody.modes[:2])
+    lopsided = dataclasses.replace(modal.carbody.modes[0], shape=tuple(first + 0.3 * second))
     skew = beam.replace(carbody=ModalCarbody((lopsided,)))
     assert carbody_symmetries(skew) == ("asymmetric",)
     modal_analysis(skew)  # an asymmetric mode counts in neither half: still a valid table
@@ -166,7 +167,9 @@ def _text(modes, x=X):
 
 
 def _mode(**changes):
-    mode = {"f_hz": 8.0, "zeta": 0.02, "shape": [1.0, 0.5, 0.0, -0.5, -1.0, -0.5, 0.0, 0.5, 1.0]}
+    # modal_mass: about the even-mass value rho ∫ phi² dx of these shapes (1.3e4 kg)
+    mode = {"f_hz": 8.0, "zeta": 0.02, "modal_mass": 13000.0}
+    mode["shape"] = [1.0, 0.5, 0.0, -0.5, -1.0, -0.5, 0.0, 0.5, 1.0]
     mode.update(changes)
     return {k: v for k, v in mode.items() if v is not None}
 

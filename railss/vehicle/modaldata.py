@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 from ..errors import InputError
 from ..io.inputfile import read_input
 from ..realvalue import finite_real
+from .modalcheck import check_modal_vehicle, check_mode_ranges
 
 __all__ = [
     "MAX_BENDING",
@@ -245,6 +246,7 @@ class CarbodyMode:
             mass = finite_real(name, mass, error=InputError, shown=where("modal_mass"))
             if not mass > 0:
                 raise InputError(name, where("modal_mass"), f"= {mass!r} kg: must be > 0")
+        check_mode_ranges(name, k, f_hz, x, shape, slope)
         if self.symmetry is not None and self.symmetry not in SYMMETRIES:
             raise InputError(
                 name, where("symmetry"), f"= {self.symmetry!r}: must be one of {SYMMETRIES}"
@@ -326,28 +328,40 @@ class ModalCarbody:
             return self.n_modes
         return check_bending(n_bending, limit=self.n_modes, owner=self.name)
 
-    def check_reach(self, low: float, high: float) -> None:
-        """Refuse modes whose shape does not span ``[low, high]`` (the pivots).
+    def check_vehicle(self, vehicle) -> None:
+        """Refuse modes that do not fit the vehicle's carbody (:mod:`railss.vehicle.modalcheck`).
+
+        The grid within 0..L and reaching both pivots, each shape orthogonal to
+        the rigid bounce and pitch, its modal mass plausible, and every
+        equipment item on the samples.
 
         Parameters
         ----------
-        low, high : float
-            Positions from the front end, m: the front and rear pivots.
+        vehicle : Vehicle
+            The vehicle being built (its ``L``, ``m_c``, ``a_c``, ``equipment``).
 
         Raises
         ------
         InputError
-            Naming the mode and ``x``.
+            Naming :attr:`name` (``--modes``), the mode and the key.
         """
-        tol = 1e-9 * max(1.0, abs(high))
-        for k, mode in enumerate(self.modes, start=1):
-            if mode.x[0] > low + tol or mode.x[-1] < high - tol:
-                raise InputError(
-                    self.name,
-                    f"mode {k}: x",
-                    f"spans {mode.x[0]:g} to {mode.x[-1]:g} m: must reach both pivots "
-                    f"({low:g} and {high:g} m from the front end)",
-                )
+        pivots = (vehicle.L / 2 - vehicle.a_c, vehicle.L / 2 + vehicle.a_c)
+        check_modal_vehicle(self, vehicle.L, vehicle.m_c, pivots)
+        lo, hi = self.span()
+        for i, item in enumerate(vehicle.equipment, start=1):
+            if not lo - 1e-9 * max(1.0, hi) <= item.x <= hi + 1e-9 * max(1.0, hi):
+                rule = f"at x = {item.x:g} m lies outside the samples of {self.name} ({lo:g} to {hi:g} m)"
+                raise InputError("equipment", f"item {i}", rule)
+
+    def span(self) -> tuple[float, float]:
+        """The positions every mode has samples for, m from the front end.
+
+        Returns
+        -------
+        tuple of float
+            ``(max of the first x, min of the last x)`` over the modes.
+        """
+        return max(m.x[0] for m in self.modes), min(m.x[-1] for m in self.modes)
 
     def truncated(self, n_bending: int | None) -> ModalCarbody:
         """The first ``n_bending`` modes (all for ``None``).

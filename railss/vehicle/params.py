@@ -205,7 +205,7 @@ class Vehicle:
                 "a_c", self.a_c, f"must satisfy a_b < a_c < L/2 (L/2 = {self.L / 2!r})"
             )
         if isinstance(self.carbody, ModalCarbody):
-            self.carbody.check_reach(self.L / 2 - self.a_c, self.L / 2 + self.a_c)
+            self.carbody.check_vehicle(self)
         elif not isinstance(self.carbody, BeamCarbody):
             raise InputError(
                 "carbody", self.carbody, "must be a railss.BeamCarbody or railss.ModalCarbody"
