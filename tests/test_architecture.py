@@ -21,7 +21,7 @@ import railss
 STAGES = [
     ("errors", "realvalue", "progress", "forkpool", "engine"),
     ("io.inputfile", "io.output", "io.figure"),
-    ("vehicle.beam", "vehicle.modaldata", "vehicle.equipment"),
+    ("vehicle.beam", "vehicle.modalcheck", "vehicle.modaldata", "vehicle.equipment"),
     ("vehicle.params", "vehicle.argument", "vehicle.paramfile"),
     ("vehicle.carbody",),
     ("model.memo", "model.assembly", "model.sensitivity", "model.eom", "model.pm", "model.mounts"),

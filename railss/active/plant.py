@@ -46,7 +46,7 @@ from ..model.pm import antisymmetric_model, symmetric_model
 from ..model.statespace import first_order, point_signal
 from ..vehicle.argument import as_vehicle
 from ..vehicle.beam import beam_modes
-from ..vehicle.carbody import carbody_points, carbody_shape
+from ..vehicle.carbody import carbody_points, carbody_shape, profile_grid
 from ..vehicle.params import Vehicle
 from .actuator import actuated_arrays, as_actuator
 
@@ -94,7 +94,9 @@ def actuator_points(vehicle: Vehicle, actuators_x=()) -> list[tuple[str, float]]
     Raises
     ------
     InputError
-        For a position out of range, not a number, or given twice.
+        For a position out of range, not a number, or given twice; named
+        ``controller`` (value ``output F_x<pos>``) for one outside the
+        samples of modal data.
     """
     if actuators_x is None or np.size(actuators_x) == 0:
         return []
@@ -104,9 +106,16 @@ def actuator_points(vehicle: Vehicle, actuators_x=()) -> list[tuple[str, float]]
         raise InputError("actuators_x", exc.value, exc.rule) from None
     out = [(f"F_{point_signal(label)}", value) for label, value in points]
     names = [name for name, _ in out]
+    grid = profile_grid(vehicle, 2)
     for name, value in out:
         if names.count(name) > 1:
             raise InputError("actuators_x", value, "must not repeat a position")
+        if not grid[0] - 1e-9 * vehicle.L <= value <= grid[-1] + 1e-9 * vehicle.L:
+            rule = (
+                f"is an actuator at x = {value:g} m, outside the samples of "
+                f"{vehicle.carbody.name} ({grid[0]:g} to {grid[-1]:g} m from the front end)"
+            )
+            raise InputError("controller", f"output {name}", rule)
     return out
 
 

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.eom import carbody_shape
+from ..vehicle.carbody import profile_grid
 from .style import MODEL_COLOUR
 
 __all__ = ["plot_mode_shapes"]
@@ -49,7 +50,7 @@ def _mode_geometry(result, mode, x):
 def _draw_mode(ax, result, k, *, colour="C0"):
     v = result.vehicle
     mode = result.modes[k]
-    x = np.linspace(0.0, v.L, 241)
+    x = profile_grid(v, 241)
     w, w_pivot, bogies = _mode_geometry(result, mode, x)
     d_max = max(
         np.max(np.abs(w)),

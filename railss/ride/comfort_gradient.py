@@ -44,7 +44,7 @@ from ..model.prepared import prepare
 from ..model.sensitivity import check_parameters
 from ..standards.indices import INDICES
 from ..track.excitation import axle_offsets
-from ..vehicle.carbody import carbody_shape
+from ..vehicle.carbody import carbody_shape, profile_grid
 from ..vehicle.params import Vehicle
 from .suspension_result import ProfileMaxRow, SuspensionRow
 
@@ -265,7 +265,7 @@ def design_evaluation(
 
 
 def _profile_rows(vehicle, nb, model, kmh, S, dS, names) -> tuple:
-    x = np.linspace(0.0, vehicle.L, 265)
+    x = profile_grid(vehicle, 265)
     _, x_max, f_max = variance_max(prepare(vehicle, model), S, x)
     phi = carbody_shape(vehicle, x_max, nb)  # (S, nc): each speed's own arg-max
     N_max = _K_NMV * np.sqrt(f_max)

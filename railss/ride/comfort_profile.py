@@ -21,6 +21,7 @@ from ..standards.indices import INDICES
 from ..standards.weighting import check_standard
 from ..track.spectra import check_speed
 from ..vehicle.argument import as_vehicle
+from ..vehicle.carbody import profile_grid
 from ..vehicle.params import Vehicle
 from .comfort_index import (
     PHI_95,
@@ -81,7 +82,7 @@ def profile_max_of(
     n_points = _check_n_points(n_points)
     S = np.asarray(Sigma, dtype=float)
     S = S[None] if S.ndim == 2 else S
-    x = np.linspace(0.0, pm.vehicle.L, n_points)
+    x = profile_grid(pm.vehicle, n_points)
     _, x_max, f_max = variance_max(pm, S, x)
     return x_max, n_mv(f_max)
 
@@ -185,7 +186,7 @@ def comfort_profile(
     n_points = _check_n_points(n_points)
     standard = check_standard(standard)
     names, duration = _resolve_indices(index, duration)
-    x = np.linspace(0.0, vehicle.L, n_points)
+    x = profile_grid(vehicle, n_points)
     pm = prepare(vehicle, model)
     if controller is not None:
         controller = controller_at(controller, check_speed(speed_kmh), actuator)

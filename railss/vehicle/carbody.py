@@ -29,6 +29,7 @@ __all__ = [
     "carbody_points",
     "carbody_shape",
     "carbody_symmetries",
+    "profile_grid",
     "mode_shapes",
     "write_modal_file",
 ]
@@ -104,6 +105,30 @@ def mode_shapes(carbody, L: float, x, n_bending: int, upto: int = 0) -> np.ndarr
         for d in range(upto + 1):
             out[d, k] = spline(xc, d)
     return out
+
+
+def profile_grid(vehicle: Vehicle, n_points: int) -> np.ndarray:
+    """The positions of a profile along the carbody: the whole carbody, or the modal samples.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    n_points : int
+        Grid size, >= 2.
+
+    Returns
+    -------
+    ndarray
+        ``n_points`` equally spaced positions from 0 to L (m from the front
+        end); for modal data only over the positions every mode has samples
+        for (:meth:`railss.vehicle.modaldata.ModalCarbody.span`), within 0..L:
+        a file sampled over 3-23 m gives the profile over 3-23 m.
+    """
+    lo, hi = 0.0, vehicle.L
+    if isinstance(vehicle.carbody, ModalCarbody):
+        a, b = vehicle.carbody.span()
+        lo, hi = max(lo, a), min(hi, b)
+    return np.linspace(lo, hi, n_points)
 
 
 def carbody_shape(
