@@ -29,8 +29,8 @@ __all__ = [
     "carbody_points",
     "carbody_shape",
     "carbody_symmetries",
-    "profile_grid",
     "mode_shapes",
+    "profile_grid",
     "write_modal_file",
 ]
 

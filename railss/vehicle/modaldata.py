@@ -350,7 +350,8 @@ class ModalCarbody:
         lo, hi = self.span()
         for i, item in enumerate(vehicle.equipment, start=1):
             if not lo - 1e-9 * max(1.0, hi) <= item.x <= hi + 1e-9 * max(1.0, hi):
-                rule = f"at x = {item.x:g} m lies outside the samples of {self.name} ({lo:g} to {hi:g} m)"
+                where = f"{self.name} ({lo:g} to {hi:g} m)"
+                rule = f"at x = {item.x:g} m lies outside the samples of {where}"
                 raise InputError("equipment", f"item {i}", rule)
 
     def span(self) -> tuple[float, float]:
