@@ -30,6 +30,7 @@ STAGES = [
         "track.spectra",
         "track.standard",
         "track.measured",
+        "track.fitcheck",
         "track.estimate",
         "track.excitation",
         "track.sampled",

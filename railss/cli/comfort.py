@@ -111,6 +111,10 @@ def _run_track_file(args: argparse.Namespace, speeds, at, xs) -> int:
         prov.emit_json(result.to_dict())
     else:
         prov.print(result.table())
+    if result.warning is not None:  # one line: the fitted column is not given, and why
+        import sys
+
+        print(f"railss: warning: {result.warning}", file=sys.stderr)
     return 0
 
 

@@ -9,7 +9,24 @@ The two routes of ``railss comfort --track-file``, side by side:
   the eq. (23) form (:func:`railss.track.measured.estimate_track`).
 
 Their difference is that of the two spectra over the band the vehicle
-weights, not a numerical error.  With a controller in the loop both routes
+weights, not a numerical error.
+
+Two things are stated beside the numbers rather than left to the reader:
+
+* **a fit that cannot be used** (at a bound of its search, or with a large
+  residual, :mod:`railss.track.fitcheck`): ``N_MV_fitted`` is then None
+  (``null`` in JSON, ``-`` in the table) and :attr:`MeasuredComfortResult.warning`
+  says why, in one line;
+* **the band the record covers** at each speed: the estimate has wave numbers
+  from its lowest bin Ω_1 to the Nyquist π/dx, which at speed V are the
+  frequencies ``V Ω / 2π`` (``covered_hz`` of each row).  ``N_MV_estimate``
+  integrates over that band only; the weightings act over
+  :data:`WEIGHTING_BAND_HZ` (0.4-100 Hz, the band limit of every weighting of
+  railss), and ``N_MV_fitted`` over all frequencies, extrapolating the fit.
+  The record is not refused for a narrow band (at 250 km/h a record sampled
+  every metre reaches 34.7 Hz, where little weighted vibration is left), but
+  a row whose covered band misses part of the weighting band says so
+  (``band_complete`` false).  With a controller in the loop both routes
 run on the closed loop (the estimate by the closed-loop integral, the fit by
 the closed-loop covariance, :func:`railss.track.excitation.closed_loop_track`),
 each with its actuator table.
@@ -21,8 +38,11 @@ import os
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+import math
+
 from ..active.loopcov import actuator_table
 from ..errors import InputError
+from ..standards.en12299 import EN12299_F1, EN12299_F2
 from ..track.estimate import TrackEstimate, estimate_track
 from ..track.excitation import estimated_spectrum
 from ..track.measured import MeasuredTrack
@@ -30,10 +50,13 @@ from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .comfort_index import COMFORT_COLUMNS, ComfortResult, comfort
 
-__all__ = ["MEASURED_COLUMNS", "MeasuredComfortResult", "measured_comfort"]
+__all__ = ["MEASURED_COLUMNS", "WEIGHTING_BAND_HZ", "MeasuredComfortResult", "measured_comfort"]
 
 MEASURED_COLUMNS = (*COMFORT_COLUMNS[:4], "N_MV_estimate", "N_MV_fitted")
 """Columns of :meth:`MeasuredComfortResult.to_pandas` and of its JSON rows."""
+
+WEIGHTING_BAND_HZ = (EN12299_F1, EN12299_F2)
+"""The band limit of the comfort weightings (Wa of eq. 28: 0.4-100 Hz), Hz."""
 
 _METHODS = {
     "N_MV_estimate": "integral method over the Welch estimate (log-interpolated)",
@@ -51,14 +74,53 @@ class MeasuredComfortResult:
         The record's spectrum and fit (:func:`railss.track.measured.estimate_track`).
     from_estimate : ComfortResult
         N_MV by the integral method over the Welch estimate.
-    from_fit : ComfortResult
+    from_fit : ComfortResult or None
         N_MV by the covariance method with the fitted spectrum; the same
-        (model, speed, point) rows in the same order.
+        (model, speed, point) rows in the same order.  None when the fit
+        cannot be used (``estimate.check.ok`` false).
     """
 
     estimate: TrackEstimate
     from_estimate: ComfortResult
-    from_fit: ComfortResult
+    from_fit: ComfortResult | None
+
+    @property
+    def fit_ok(self) -> bool:
+        """Whether the fit of eq. (23) can be used (:mod:`railss.track.fitcheck`)."""
+        return self.estimate.check is None or self.estimate.check.ok
+
+    @property
+    def warning(self) -> str | None:
+        """One line saying why ``N_MV_fitted`` is not given, or None.
+
+        Returns
+        -------
+        str or None
+        """
+        if self.fit_ok:
+            return None
+        source = self.estimate.source or "track"
+        return f"{source}: the fit of eq. (23) is not usable, N_MV_fitted not given: " + str(
+            self.estimate.check.reason
+        )
+
+    def covered_hz(self, speed_kmh: float) -> tuple[float, float]:
+        """The frequencies the record's estimate covers at a speed, Hz.
+
+        Parameters
+        ----------
+        speed_kmh : float
+            The speed, km/h.
+
+        Returns
+        -------
+        tuple of float
+            ``V Ω_1 / 2π`` and ``V (π / dx) / 2π``.
+        """
+        O = self.estimate.Omega
+        lo = float(O[O > 0][0]) if (O > 0).any() else math.inf
+        V = speed_kmh / 3.6
+        return V * lo / (2 * math.pi), V * float(O[-1]) / (2 * math.pi)
 
     def records(self) -> list[dict[str, object]]:
         """One dict per (model, speed, point) with both values of N_MV.
@@ -66,13 +128,23 @@ class MeasuredComfortResult:
         Returns
         -------
         list of dict
-            Keys :data:`MEASURED_COLUMNS`.
+            Keys :data:`MEASURED_COLUMNS` (``N_MV_fitted`` None for a fit that
+            cannot be used), ``covered_hz`` (:meth:`covered_hz`) and
+            ``band_complete`` (whether it holds :data:`WEIGHTING_BAND_HZ`).
         """
         out = []
-        for a, b in zip(self.from_estimate.rows, self.from_fit.rows, strict=True):
+        fitted = self.from_fit.rows if self.from_fit is not None else (None,) * len(self)
+        for a, b in zip(self.from_estimate.rows, fitted, strict=True):
             row = {k: getattr(a, k) for k in MEASURED_COLUMNS[:4]}
-            out.append(row | {"N_MV_estimate": a.N_MV, "N_MV_fitted": b.N_MV})
+            lo, hi = self.covered_hz(a.speed_kmh)
+            out.append(
+                row | {"N_MV_estimate": a.N_MV, "N_MV_fitted": None if b is None else b.N_MV}
+                | {"covered_hz": [lo, hi], "band_complete": _complete(lo, hi)}
+            )  # fmt: skip
         return out
+
+    def __len__(self) -> int:
+        return len(self.from_estimate.rows)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready: the track and its fit, the two methods, the rows.
@@ -80,17 +152,24 @@ class MeasuredComfortResult:
         Returns
         -------
         dict
-            ``{"track": ..., "methods": ..., "results": [...]}``; with a
+            ``{"track": ..., "methods": ..., "results": [...]}``, ``track.fit``
+            with the fitted parameters, ``ok``, ``reason``, ``at_bound`` and
+            ``scatter`` (:meth:`railss.track.fitcheck.FitCheck.to_dict`); with a
             controller also ``"actuators"``: the rows of
             :meth:`railss.active.loopcov.ActuatorRow.to_dict` of both routes, each
             with ``"spectrum"``: ``"estimate"`` or ``"fitted"``.
         """
         e = self.estimate
         track = {"source": e.source, "length_m": e.length_m, "dx_m": e.dx_m}
-        track |= {"fit": dict(e.fitted.parameters), "band_rad_per_m": list(e.band)}
+        check = e.check.to_dict() if e.check is not None else {"ok": True, "reason": None}
+        track |= {"fit": dict(e.fitted.parameters) | check, "band_rad_per_m": list(e.band)}
+        track["weighting_hz"] = list(WEIGHTING_BAND_HZ)
         out = {"track": track, "methods": dict(_METHODS), "results": self.records()}
         routes = (("estimate", self.from_estimate), ("fitted", self.from_fit))
-        actuators = [r.to_dict() | {"spectrum": k} for k, res in routes for r in res.actuators]
+        actuators = [
+            r.to_dict() | {"spectrum": k} for k, res in routes if res is not None
+            for r in res.actuators
+        ]  # fmt: skip
         return out | ({"actuators": actuators} if actuators else {})
 
     def to_pandas(self):
@@ -116,23 +195,39 @@ class MeasuredComfortResult:
             A heading, one line per row, and the definitions of the columns.
         """
         p = self.estimate.fitted.parameters
+        loop = self.from_estimate.actuators
         lines = [
             f"measured track {self.estimate.source or '(samples)'}: "
             f"{self.estimate.length_m:g} m, step {self.estimate.dx_m:g} m; fitted eq. (23): "
             f"A = {p['A']:.4e} rad·m, Omega_c = {p['Omega_c']:.4f}, Omega_r = {p['Omega_r']:.4f}"
-            " rad/m" + ("; controller in the loop" if self.from_fit.actuators else ""),
-            f"{'speed [km/h]':>12}  {'model':<8}  {'point':<10}  {'x [m]':>7}  "
-            f"{'N_MV estimate':>13}  {'N_MV fitted':>11}  {'diff':>6}",
+            " rad/m" + ("; controller in the loop" if loop else ""),
         ]
+        if self.estimate.check is not None:
+            lines.append(self.estimate.check.line())
+        lines.append(
+            f"{'speed [km/h]':>12}  {'model':<8}  {'point':<10}  {'x [m]':>7}  "
+            f"{'N_MV estimate':>13}  {'N_MV fitted':>11}  {'diff':>6}  covered [Hz]"
+        )
         for r in self.records():
-            diff = r["N_MV_fitted"] / r["N_MV_estimate"] - 1
+            est, fit = r["N_MV_estimate"], r["N_MV_fitted"]
+            fit_s = f"{fit:11.4f}" if fit is not None else f"{'-':>11}"
+            diff = f"{100 * (fit / est - 1):+5.1f}%" if fit is not None and est else f"{'-':>6}"
+            lo, hi = r["covered_hz"]
+            band = f"{lo:.3g}-{hi:.3g}" + ("" if r["band_complete"] else " *")
             lines.append(
                 f"{r['speed_kmh']:12.6g}  {r['model']:<8}  {r['point']:<10}  {r['x_m']:7.3f}  "
-                f"{r['N_MV_estimate']:13.4f}  {r['N_MV_fitted']:11.4f}  {100 * diff:+5.1f}%"
+                f"{est:13.4f}  {fit_s}  {diff}  {band}"
+                if est < 1e6
+                else f"{est:13.4e}  {fit_s}  {diff}  {band}"
             )
         lines += [f"{k}: {v}" for k, v in _METHODS.items()]
+        f1, f2 = WEIGHTING_BAND_HZ
+        lines.append(
+            f"covered: the frequencies V·Omega/2pi of the record's estimate (N_MV estimate "
+            f"integrates over them only); * misses part of the weightings' {f1:g}-{f2:g} Hz"
+        )
         for label, res in (("estimate", self.from_estimate), ("fitted", self.from_fit)):
-            if res.actuators:
+            if res is not None and res.actuators:
                 lines += ["", f"actuators, {label}: {_METHODS['N_MV_' + label]}"]
                 lines.append(actuator_table(res.actuators))
         return "\n".join(lines)
@@ -171,7 +266,9 @@ def measured_comfort(
     Returns
     -------
     MeasuredComfortResult
-        The integral over the estimate and the covariance with the fit.
+        The integral over the estimate and the covariance with the fit (not
+        computed for a fit that cannot be used: see
+        :attr:`MeasuredComfortResult.warning`).
     """
     vehicle = as_vehicle(vehicle)
     if not isinstance(track, TrackEstimate):
@@ -180,5 +277,12 @@ def measured_comfort(
     from_estimate = comfort(
         vehicle, speeds_kmh, track=estimated_spectrum(track), method="integral", **kw
     )
-    from_fit = comfort(vehicle, speeds_kmh, track=track.fitted, method="covariance", **kw)
+    from_fit = None
+    if track.check is None or track.check.ok:
+        from_fit = comfort(vehicle, speeds_kmh, track=track.fitted, method="covariance", **kw)
     return MeasuredComfortResult(track, from_estimate, from_fit)
+
+
+def _complete(lo: float, hi: float) -> bool:
+    """Whether the covered band [lo, hi] Hz holds the weighting band."""
+    return lo <= WEIGHTING_BAND_HZ[0] and hi >= WEIGHTING_BAND_HZ[1]

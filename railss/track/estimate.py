@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..vehicle.params import Vehicle
+from .fitcheck import FIT_BOUNDS, FitCheck, check_fit
 from .measured import OPTION, MeasuredTrack, read_track
 from .standard import TRACK_SPECTRA, TrackSpectrum, ore_b176
 
@@ -31,7 +32,7 @@ __all__ = ["DEFAULT_SEGMENT_M", "TrackEstimate", "estimate_track", "fit_ore_b176
 DEFAULT_SEGMENT_M = 2000.0
 """Length of the Welch segments, m (shortened to a quarter of a shorter record)."""
 
-OMEGA_R_MIN = 1e-4  # lower bound of the fitted Ω_r, rad/m (a wavelength of 63 km)
+OMEGA_R_MIN = FIT_BOUNDS["Omega_r"][0]  # lower bound of the fitted Ω_r, rad/m (63 km)
 MIN_SEGMENT_SAMPLES = 32  # fewest samples in one Welch segment
 
 
@@ -162,7 +163,7 @@ def fit_ore_b176(
     # start: the paper's corners, A from the level of the middle band
     theta0 = np.array([0.0, math.log(0.8246), math.log(0.0206)])
     theta0[0] = float(np.median(y - _model_log(theta0, Omega)))
-    lo, hi = np.log([1e-30, 1e-3, OMEGA_R_MIN]), np.log([1.0, 1e2, 1e1])
+    lo, hi = (np.log([FIT_BOUNDS[k][i] for k in ("A", "Omega_c", "Omega_r")]) for i in (0, 1))
     theta0 = np.clip(theta0, lo + 1e-9, hi - 1e-9)
     result = least_squares(
         lambda th: _model_log(th, Omega) - y, theta0, bounds=(lo, hi), method="trf",
@@ -217,6 +218,9 @@ class TrackEstimate:
     nearest : tuple of (str, float)
         Every standard spectrum with its r.m.s. distance in dB from the
         estimate over the band, nearest first.
+    check : FitCheck, optional
+        Whether the fit can be used, and the measured and Gaussian scatter of
+        ``ln S`` about it (:mod:`railss.track.fitcheck`).
     """
 
     source: str
@@ -230,6 +234,7 @@ class TrackEstimate:
     fitted: TrackSpectrum
     stderr: dict[str, float]
     nearest: tuple[tuple[str, float], ...]
+    check: FitCheck | None = None
 
     @property
     def in_band(self) -> np.ndarray:
@@ -254,6 +259,8 @@ class TrackEstimate:
             f"  Omega_r = {p['Omega_r']:.4f} rad/m  {_pm(self.stderr['Omega_r'])}",
             "nearest standard spectra (r.m.s. difference over the band):",
         ]
+        if self.check is not None:
+            lines.insert(5, "  " + self.check.line())
         lines += [f"  {name:<12} {db:6.2f} dB" for name, db in self.nearest[:3]]
         lines.append(
             "S in the paper's (1/pi) convention, sigma² = (1/pi)∫S dOmega, for every spectrum "
@@ -279,7 +286,7 @@ class TrackEstimate:
             "welch": {"window": "hann", "segment_m": self.segment_m, "overlap": 0.5},
             "dof": self.dof,
             "band_rad_per_m": list(self.band),
-            "fit": dict(self.fitted.parameters),
+            "fit": dict(self.fitted.parameters) | (self.check.to_dict() if self.check else {}),
             # None for a parameter the record does not resolve (JSON has no inf)
             "relative_stderr": {k: v if math.isfinite(v) else None for k, v in self.stderr.items()},
             "nearest": [{"name": n, "rms_db": db} for n, db in self.nearest],
@@ -362,6 +369,11 @@ def estimate_track(
         rule = f"is too short for a fit: {np.count_nonzero(mask)} bins in the band, fewer than 6"
         raise InputError(option, track.source or "track", rule)
     fitted, stderr = fit_ore_b176(Omega[mask], S[mask], dof=dof, bin_factor=bins)
+    from scipy.special import polygamma
+
+    residuals = np.log(S[mask]) - _log_bias(dof) - np.log(fitted.psd(Omega[mask]))
+    gaussian = math.sqrt(float(polygamma(1, dof / 2.0)))
+    check = check_fit(dict(fitted.parameters), residuals, gaussian)
     unbiased = S[mask] * math.exp(-_log_bias(dof))
     nearest = sorted(
         ((name, _distance_db(unbiased, Omega[mask], spec)) for name, spec in TRACK_SPECTRA.items()),
@@ -370,5 +382,5 @@ def estimate_track(
     return TrackEstimate(
         source=track.source, length_m=track.length_m, dx_m=track.dx_m, segment_m=segment,
         dof=dof, Omega=Omega, psd=S, band=band, fitted=fitted, stderr=stderr,
-        nearest=tuple(nearest),
+        nearest=tuple(nearest), check=check,
     )  # fmt: skip
