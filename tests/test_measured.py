@@ -228,7 +228,8 @@ def test_estimate_outputs():
     json.dumps(d, allow_nan=False)
     assert d["relative_stderr"]["Omega_r"] is None  # not resolved (inf)
     assert d["welch"] == {"window": "hann", "segment_m": 300.0, "overlap": 0.5}
-    assert set(d["fit"]) == {"A", "Omega_c", "Omega_r"}
+    assert set(d["fit"]) == {"A", "Omega_c", "Omega_r", "ok", "reason", "at_bound", "scatter"}
+    assert d["fit"]["ok"] is True  # Omega_r at its lower bound is "not resolved", not a flag
     assert d["nearest"][0]["name"] == est.nearest[0][0]
     assert len(d["nearest"]) == len(standard.TRACK_SPECTRA)
     assert "psd" in est.to_dict(details=True)

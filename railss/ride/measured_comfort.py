@@ -26,19 +26,19 @@ Two things are stated beside the numbers rather than left to the reader:
   The record is not refused for a narrow band (at 250 km/h a record sampled
   every metre reaches 34.7 Hz, where little weighted vibration is left), but
   a row whose covered band misses part of the weighting band says so
-  (``band_complete`` false).  With a controller in the loop both routes
-run on the closed loop (the estimate by the closed-loop integral, the fit by
-the closed-loop covariance, :func:`railss.track.excitation.closed_loop_track`),
-each with its actuator table.
+  (``band_complete`` false).
+
+With a controller in the loop both routes run on the closed loop (the
+estimate by the closed-loop integral, the fit by the closed-loop covariance,
+:func:`railss.track.excitation.closed_loop_track`), each with its actuator table.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Iterable
 from dataclasses import dataclass
-
-import math
 
 from ..active.loopcov import actuator_table
 from ..errors import InputError
@@ -117,10 +117,10 @@ class MeasuredComfortResult:
         tuple of float
             ``V Ω_1 / 2π`` and ``V (π / dx) / 2π``.
         """
-        O = self.estimate.Omega
-        lo = float(O[O > 0][0]) if (O > 0).any() else math.inf
+        wave = self.estimate.Omega
+        lo = float(wave[wave > 0][0]) if (wave > 0).any() else math.inf
         V = speed_kmh / 3.6
-        return V * lo / (2 * math.pi), V * float(O[-1]) / (2 * math.pi)
+        return V * lo / (2 * math.pi), V * float(wave[-1]) / (2 * math.pi)
 
     def records(self) -> list[dict[str, object]]:
         """One dict per (model, speed, point) with both values of N_MV.
@@ -214,11 +214,10 @@ class MeasuredComfortResult:
             diff = f"{100 * (fit / est - 1):+5.1f}%" if fit is not None and est else f"{'-':>6}"
             lo, hi = r["covered_hz"]
             band = f"{lo:.3g}-{hi:.3g}" + ("" if r["band_complete"] else " *")
+            est_s = f"{est:13.4f}" if est < 1e6 else f"{est:13.4e}"
             lines.append(
                 f"{r['speed_kmh']:12.6g}  {r['model']:<8}  {r['point']:<10}  {r['x_m']:7.3f}  "
-                f"{est:13.4f}  {fit_s}  {diff}  {band}"
-                if est < 1e6
-                else f"{est:13.4e}  {fit_s}  {diff}  {band}"
+                f"{est_s}  {fit_s}  {diff}  {band}"
             )
         lines += [f"{k}: {v}" for k, v in _METHODS.items()]
         f1, f2 = WEIGHTING_BAND_HZ

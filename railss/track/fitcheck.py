@@ -6,8 +6,8 @@ The least-squares fit of :func:`railss.track.estimate.fit_ore_b176` searches
 
 * a parameter ends at a bound of the box (within :data:`BOUND_RTOL` in its
   log; the corners are ordered after the fit, Ω_r < Ω_c, so either corner is
-  judged by both corners' bounds), except Ω_r at a lower bound: that is the documented "not resolved"
-  case of a record too short to show its lower corner (A and Ω_c stay
+  judged by both corners' bounds), except Ω_r at a lower bound: that is the
+  documented "not resolved" case of a record too short to show its lower corner (A and Ω_c stay
   determined); A at its upper bound means a record far rougher than any
   railway track in metres (a record in millimetres, or scaled), A at its
   lower bound or a corner at its upper bound one that eq. (23) does not
