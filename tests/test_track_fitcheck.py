@@ -14,7 +14,7 @@ from scipy.special import polygamma
 from railss.cli.main import main
 from railss.ride.measured_comfort import WEIGHTING_BAND_HZ, measured_comfort
 from railss.track.estimate import estimate_track
-from railss.track.fitcheck import SCATTER_LIMIT, check_fit
+from railss.track.fitcheck import ABOVE_BAND, SCATTER_LIMIT, check_fit
 from railss.track.measured import MeasuredTrack
 from railss.track.sampled import random_profile
 
@@ -185,3 +185,55 @@ def test_docs_state_the_fit_rules():
     text = " ".join((DOCS / "tracks.rst").read_text().split())
     for needle in ("fitcheck", "N_MV_fitted", "covered_hz", "0.4-100 Hz", "scatter"):
         assert needle in text
+
+
+@pytest.mark.parametrize("scale", [1e155, 1e200, 1e-152, 1e-200])
+def test_records_outside_double_precision_are_refused(capsys, tmp_path, scale):
+    # r.m.s. of the example 5.9e-3 m: times these scales it leaves RMS_RANGE_M (1e-150-1e150 m)
+    x, eta = _example()
+    path = _write(tmp_path, x, scale * eta, "scaled")
+    code = main(["comfort", "--speed", "250", "--track-file", str(path)])
+    out, err = capsys.readouterr()
+    assert code == 2
+    assert out == ""
+    assert err.count("\n") == 1
+    assert err.startswith(f"railss: error: --track-file = '{path}'")
+
+
+def test_transformed_records_keep_the_contract():
+    # generated variations of the example (trends, offsets, spikes, steps, tones, noise,
+    # clipping, quantisation): each gives finite estimates and either a usable fit or a
+    # flagged one with N_MV_fitted None; never an exception or a numpy warning
+    import warnings
+
+    x, eta = _example()
+    rng = np.random.default_rng(4)
+    variants = {
+        "trend": eta + 0.01 * x / 1000,
+        "offset": eta + 1e6,
+        "spike": eta + (np.arange(len(x)) == 600) * 0.5,
+        "step": eta + (x > 600) * 0.05,
+        "square": 1e-3 * np.sign(np.sin(2 * np.pi * x / 25)),
+        "white": 1e-3 * rng.standard_normal(len(x)),
+        "random_walk": 1e-4 * np.cumsum(rng.standard_normal(len(x))),
+        "two_tones": 1e-3 * (np.sin(2 * np.pi * x / 20) + np.sin(2 * np.pi * x / 3)),
+        "clipped": np.clip(eta, -1e-3, 1e-3),
+        "quantised": np.round(eta, 2),
+    }
+    flagged = set()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for name, e in variants.items():
+            result = measured_comfort(_record(x, e, name), speeds_kmh=[100.0, 300.0])
+            rows = result.records()
+            assert all(math.isfinite(r["N_MV_estimate"]) for r in rows)
+            assert all((r["N_MV_fitted"] is None) == (not result.fit_ok) for r in rows)
+            assert (result.warning is None) == result.fit_ok
+            if not result.fit_ok:
+                flagged.add(name)
+            else:  # an accepted fit has its corners within ABOVE_BAND times the band's top
+                p, top = result.estimate.fitted.parameters, result.estimate.band[1]
+                assert max(p["Omega_c"], p["Omega_r"]) <= ABOVE_BAND * top
+    # a random walk (S ~ Ω⁻²) has no upper corner at all: eq. (23) ends at Omega_c's bound
+    assert "random_walk" in flagged
+    assert "trend" not in flagged  # the Welch segments remove their means, not trends: still ok

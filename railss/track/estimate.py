@@ -26,7 +26,14 @@ from .fitcheck import FIT_BOUNDS, FitCheck, check_fit
 from .measured import OPTION, MeasuredTrack, read_track
 from .standard import TRACK_SPECTRA, TrackSpectrum, ore_b176
 
-__all__ = ["DEFAULT_SEGMENT_M", "TrackEstimate", "estimate_track", "fit_ore_b176", "welch_psd"]
+__all__ = [
+    "DEFAULT_SEGMENT_M",
+    "RMS_RANGE_M",
+    "TrackEstimate",
+    "estimate_track",
+    "fit_ore_b176",
+    "welch_psd",
+]
 
 
 DEFAULT_SEGMENT_M = 2000.0
@@ -34,6 +41,9 @@ DEFAULT_SEGMENT_M = 2000.0
 
 OMEGA_R_MIN = FIT_BOUNDS["Omega_r"][0]  # lower bound of the fitted Ω_r, rad/m (63 km)
 MIN_SEGMENT_SAMPLES = 32  # fewest samples in one Welch segment
+
+RMS_RANGE_M = (1e-150, 1e150)
+"""The r.m.s. a record may have, m: its density and integrals stay within double precision."""
 
 
 def _segment_samples(track: MeasuredTrack, segment_m: float | None, option: str = OPTION) -> int:
@@ -97,10 +107,14 @@ def welch_psd(
     from scipy.signal import welch
 
     nperseg = _segment_samples(track, segment_m, option)
+    eta = np.asarray(track.eta_m, dtype=float)
+    scale = float(np.max(np.abs(eta - np.mean(eta)))) or 1.0  # no overflow inside welch
     f, P = welch(
-        track.eta_m, fs=1.0 / track.dx_m, window="hann", nperseg=nperseg,
+        eta / scale, fs=1.0 / track.dx_m, window="hann", nperseg=nperseg,
         noverlap=nperseg // 2, detrend="constant", scaling="density",
     )  # fmt: skip
+    with np.errstate(over="ignore", under="ignore"):  # refused by estimate_track if so
+        P = P * scale * scale
     dof = _welch_statistics(nperseg, len(track))[0]
     return 2.0 * np.pi * f, P / 2.0, dof, nperseg * track.dx_m
 
@@ -193,7 +207,7 @@ def _pm(err: float) -> str:
 
 
 def _distance_db(S: np.ndarray, Omega: np.ndarray, spectrum: TrackSpectrum) -> float:
-    return float(np.sqrt(np.mean((10.0 * np.log10(S / spectrum.psd(Omega))) ** 2)))
+    return float(np.sqrt(np.mean((10.0 * (np.log10(S) - np.log10(spectrum.psd(Omega)))) ** 2)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -362,18 +376,32 @@ def estimate_track(
     if not dev > 1e-12 * np.max(np.abs(eta)):  # constant or all zero: nothing to fit
         rule = "has no usable spectrum: the record is constant once its mean is removed"
         raise InputError(option, track.source or "track", rule)
+    rms = float(np.sqrt(np.mean(((eta - np.mean(eta)) / dev) ** 2))) * dev
+    if not RMS_RANGE_M[0] <= rms <= RMS_RANGE_M[1]:
+        rule = (
+            f"has r.m.s. {rms:.3g} m: must lie within {RMS_RANGE_M[0]:g} to {RMS_RANGE_M[1]:g} m, "
+            "where its density and the integrals over it stay within double precision"
+        )
+        raise InputError(option, track.source or "track", rule)
     bins = _welch_statistics(round(segment / track.dx_m), len(track))[1]
     band = (float(Omega[2]) if len(Omega) > 2 else math.inf, math.pi / (2.0 * track.dx_m))
     mask = (Omega >= band[0]) & (Omega <= band[1])
     if np.count_nonzero(mask) < 6:
         rule = f"is too short for a fit: {np.count_nonzero(mask)} bins in the band, fewer than 6"
         raise InputError(option, track.source or "track", rule)
+    usable = np.isfinite(S[mask]) & (S[mask] > 0)
+    if not np.all(np.isfinite(S)) or np.count_nonzero(usable) < 6:  # out of double precision
+        rule = (
+            f"has no usable spectrum: its density is outside double precision (r.m.s. "
+            f"{rms:.3g} m): give the irregularity in metres"
+        )
+        raise InputError(option, track.source or "track", rule)
     fitted, stderr = fit_ore_b176(Omega[mask], S[mask], dof=dof, bin_factor=bins)
     from scipy.special import polygamma
 
     residuals = np.log(S[mask]) - _log_bias(dof) - np.log(fitted.psd(Omega[mask]))
     gaussian = math.sqrt(float(polygamma(1, dof / 2.0)))
-    check = check_fit(dict(fitted.parameters), residuals, gaussian)
+    check = check_fit(dict(fitted.parameters), residuals, gaussian, band[1])
     unbiased = S[mask] * math.exp(-_log_bias(dof))
     nearest = sorted(
         ((name, _distance_db(unbiased, Omega[mask], spec)) for name, spec in TRACK_SPECTRA.items()),

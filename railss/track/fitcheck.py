@@ -12,6 +12,9 @@ The least-squares fit of :func:`railss.track.estimate.fit_ore_b176` searches
   railway track in metres (a record in millimetres, or scaled), A at its
   lower bound or a corner at its upper bound one that eq. (23) does not
   describe in the band (a pure sine, a record too coarsely sampled);
+* a corner lies above :data:`ABOVE_BAND` times the top of the fitted band
+  (the mirror of the Ω_r rule: the record does not show it, and the fitted
+  N_MV would extrapolate it; white noise fits with both corners there);
 * or the residual is large: the r.m.s. scatter of ``ln S`` about the fit
   exceeds :data:`SCATTER_LIMIT` times the scatter of a Gaussian record's
   Welch estimate, ``sqrt(ψ'(ν/2))`` for ν degrees of freedom.
@@ -29,13 +32,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["BOUND_RTOL", "FIT_BOUNDS", "SCATTER_LIMIT", "FitCheck", "check_fit"]
+__all__ = ["ABOVE_BAND", "BOUND_RTOL", "FIT_BOUNDS", "SCATTER_LIMIT", "FitCheck", "check_fit"]
 
 FIT_BOUNDS = {"A": (1e-30, 1.0), "Omega_c": (1e-3, 1e2), "Omega_r": (1e-4, 1e1)}
 """The box the fit searches, rad·m for A and rad/m for the corners."""
 
 BOUND_RTOL = 1e-6
 """How close (relative) to a bound a fitted value counts as ending at it."""
+
+ABOVE_BAND = 3.0
+"""A corner above this factor times the top of the fitted band is not resolved by the record."""
 
 SCATTER_LIMIT = 2.0
 """Largest ratio of the measured r.m.s. scatter of ln S about the fit to the Gaussian one."""
@@ -105,7 +111,10 @@ _WHY = {
 
 
 def check_fit(
-    parameters: dict[str, float], residuals: np.ndarray, scatter_gaussian: float
+    parameters: dict[str, float],
+    residuals: np.ndarray,
+    scatter_gaussian: float,
+    band_top: float = math.inf,
 ) -> FitCheck:
     """Judge a fit by its bounds and its residuals (rules in the module docstring).
 
@@ -117,6 +126,8 @@ def check_fit(
         ``ln S_i - b - ln S(Ω_i)`` over the band (b the log-χ² bias).
     scatter_gaussian : float
         ``sqrt(ψ'(ν/2))``.
+    band_top : float
+        The highest wave number fitted, rad/m.
 
     Returns
     -------
@@ -142,5 +153,12 @@ def check_fit(
             f"{SCATTER_LIMIT:g} times a Gaussian record's {scatter_gaussian:.3g} "
             "(eq. (23) does not describe this record)"
         )
+    for name in ("Omega_c", "Omega_r"):
+        value = parameters[name]
+        if value > ABOVE_BAND * band_top and not any(p == name for p, _, _ in at):
+            reasons.append(
+                f"{name} = {value:.4g} rad/m lies above {ABOVE_BAND:g} times the band's top "
+                f"{band_top:.4g} rad/m: a corner the record does not show (not resolved)"
+            )
     reason = "; ".join(reasons) if reasons else None
     return FitCheck(not reasons, reason, tuple(at), scatter, float(scatter_gaussian))
