@@ -237,3 +237,14 @@ def test_transformed_records_keep_the_contract():
     # a random walk (S ~ Ω⁻²) has no upper corner at all: eq. (23) ends at Omega_c's bound
     assert "random_walk" in flagged
     assert "trend" not in flagged  # the Welch segments remove their means, not trends: still ok
+
+
+def test_simulate_over_a_record_with_an_unusable_fit_warns_once(capsys, tmp_path):
+    # simulate's spectral reference is the fit: a record in millimetres makes it no reference
+    path = _write(tmp_path, *_hostile("millimetres"), "mm")
+    argv = ["simulate", "--speed", "100", "--duration", "22", "--track-file", str(path)]
+    assert main(argv) == 0
+    _, err = capsys.readouterr()
+    assert len(err.splitlines()) == 1
+    assert err.startswith("railss: warning: ")
+    assert "N_MV_spectral" in err
