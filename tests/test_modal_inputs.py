@@ -15,6 +15,7 @@ from railss.errors import InputError
 from railss.model.modal import UNSYMMETRIC_SHARE, modal_analysis
 from railss.ride.comfort_profile import comfort_profile
 from railss.vehicle import modalcheck
+from railss.vehicle.beam import beam_modes
 from railss.vehicle.carbody import mode_shapes
 from railss.vehicle.equipment import Equipment
 from railss.vehicle.modaldata import BeamCarbody, CarbodyMode, ModalCarbody
@@ -49,6 +50,8 @@ def _toml(modes, path):
         if m.modal_mass is not None:
             lines.append(f"modal_mass = {float(m.modal_mass)!r}")
         lines.append(f"shape = {floats(m.shape)}")
+        if m.slope is not None:
+            lines.append(f"slope = {floats(m.slope)}")
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -62,6 +65,11 @@ def _cli(capsys, *argv):
 # ------------------------------------------------------------------ hostile files, by hand
 def _case(kind):
     modes = _beam_modes()
+    if kind == "repeated":  # the first mode twice, at another frequency
+        return [
+            modes[0],
+            CarbodyMode("again", 12.0, 0.01, modes[0].x, modes[0].shape, None, modes[0].mass),
+        ]
     m0 = modes[0]
     x = np.asarray(m0.x)
     change = {
@@ -75,6 +83,10 @@ def _case(kind):
         "mass_1e300": dict(modal_mass=1e300),
         "mass_1e-300": dict(modal_mass=1e-300),
         "gap_1e-300": dict(x=(0.0, 1e-300, *m0.x[2:])),
+        "zeta_1e300": dict(zeta=1e300),
+        "f_1e-300": dict(f_hz=1e-300),
+        "tiny_shape_and_mass": dict(shape=tuple(1e-150 * np.asarray(m0.shape)), modal_mass=1e-296),
+        "slope_1e300": dict(slope=tuple(np.full(len(x), 1e300))),
     }[kind]
     fields = {k: getattr(m0, k) for k in ("label", "f_hz", "zeta", "x", "shape", "slope")}
     fields["modal_mass"] = m0.modal_mass
@@ -93,6 +105,11 @@ KEYS = {
     "mass_1e300": "mode 1: modal_mass",
     "mass_1e-300": "mode 1: modal_mass",
     "gap_1e-300": "mode 1: x",
+    "zeta_1e300": "mode 1: zeta",
+    "f_1e-300": "mode 1: f_hz",
+    "tiny_shape_and_mass": "mode 1: modal_mass",
+    "slope_1e300": "mode 1: slope",
+    "repeated": "mode 2: shape",
 }
 
 
@@ -104,6 +121,8 @@ def test_hostile_modal_file_is_one_line_naming_modes_and_the_key(capsys, tmp_pat
     assert out == ""
     assert err.count("\n") == 1
     assert err.startswith(f"railss: error: --modes = '{KEYS[kind]}'")
+    if kind == "repeated":
+        assert "repeats the shape of mode 1" in err
     assert "overflow" not in err
     assert "Traceback" not in err
 
@@ -200,7 +219,10 @@ RULE = "must be a whole number from 0 to {n}, the modes of {owner}"
 def test_mode_count_rule_is_one_and_the_same(capsys, tmp_path):
     # 13 modes (more than the beam's 12): accepted, all used by default; 14 asked: refused
     modes = _beam_modes(12)
-    extra = CarbodyMode("b13", 400.0, 0.01, modes[11].x, modes[11].shape, None, modes[11].mass)
+    x = np.asarray(modes[0].x)
+    phi13 = beam_modes(L, 13).shapes(L - x, 0)[0][12]  # the beam's 13th bending mode
+    m13 = TABLE1.m_c / L * np.trapezoid(phi13**2, x)
+    extra = CarbodyMode("b13", 400.0, 0.01, tuple(x), tuple(phi13), None, float(m13))
     path = _toml([*modes, extra], tmp_path / "m13.toml")
     code, out, err = _cli(capsys, "modes", "--modes", str(path), "--json")
     assert code == 0, err

@@ -3,8 +3,9 @@
 Two kinds of rule, each refusal an :class:`~railss.errors.InputError` naming the
 option that gave the modes (``--modes``), the mode and the key (``mode 2: shape``):
 
-* of one mode alone (:func:`check_mode_ranges`): ``0 < f_hz <=``
-  :data:`MAX_FREQUENCY_HZ`; neighbouring positions at least
+* of one mode alone (:func:`check_mode_ranges`): ``f_hz`` within
+  :data:`FREQUENCY_RANGE_HZ`, ``zeta`` at most :data:`ZETA_MAX`, the modal
+  mass within :data:`MODAL_MASS_RANGE_KG`; neighbouring positions at least
   :data:`MIN_GAP_FRACTION` of the grid's span apart; a given slope at most
   :data:`MAX_SLOPE_FACTOR` times the shape's peak over the span;
 * against the vehicle (:func:`check_modal_vehicle`), with the carbody's mass
@@ -21,7 +22,9 @@ option that gave the modes (``--modes``), the mode and the key (``mode 2: shape`
     a bounce or pitch there: up to 67 % for the beam of Table 1);
   - its modal mass (``modal_mass``, or 1 kg for a mass-normalised shape) lies
     within a factor :data:`MASS_FACTOR` of ``∫ rho phi² dx`` over the samples
-    (times ``L / span`` for a partial grid).
+    (times ``L / span`` for a partial grid);
+  - no two shapes repeat each other: their |cosine| over the common samples is
+    at most :data:`MAX_SHAPE_COSINE`.
 
 These rules are computed in a scaled form, so that no value overflows: a
 frequency of 1e200 Hz or a shape entry of 1e300 is refused by its rule, not
@@ -37,20 +40,37 @@ import numpy as np
 from ..errors import InputError
 
 __all__ = [
+    "FREQUENCY_RANGE_HZ",
     "GRID_TOL",
     "MASS_FACTOR",
     "MAX_FREQUENCY_HZ",
+    "MAX_SHAPE_COSINE",
     "MAX_SLOPE_FACTOR",
     "MIN_GAP_FRACTION",
+    "MODAL_MASS_RANGE_KG",
     "RIGID_SHARE_FULL",
     "RIGID_SHARE_PARTIAL",
+    "ZETA_MAX",
     "check_modal_vehicle",
     "check_mode_ranges",
     "rigid_share",
 ]
 
-MAX_FREQUENCY_HZ = 1000.0
-"""Highest natural frequency of a carbody mode, Hz: ten times the top of the weightings (100 Hz)."""
+FREQUENCY_RANGE_HZ = (0.4, 1000.0)
+"""Natural frequencies of a carbody mode, Hz: from the weightings' lower band edge (below it a
+free carbody "mode" is a mechanism) to ten times their upper one (100 Hz)."""
+
+MAX_FREQUENCY_HZ = FREQUENCY_RANGE_HZ[1]
+"""Highest natural frequency of a carbody mode, Hz."""
+
+ZETA_MAX = 10.0
+"""Largest modal damping ratio: far beyond critical (the equipment mounts' limit too)."""
+
+MODAL_MASS_RANGE_KG = (1e-6, 1e12)
+"""Modal masses a mode may have (1 kg for mass-normalised shapes), kg."""
+
+MAX_SHAPE_COSINE = 0.9
+"""Largest |cosine| between two modes' shapes (even mass line): above it one repeats the other."""
 
 MIN_GAP_FRACTION = 1e-6
 """Smallest distance between neighbouring positions, as a fraction of the grid's span."""
@@ -71,7 +91,9 @@ MASS_FACTOR = 10.0
 """How far a modal mass may lie from the even-mass estimate ``∫ rho phi² dx`` (either way)."""
 
 
-def check_mode_ranges(name: str, k: int, f_hz: float, x, shape, slope) -> None:
+def check_mode_ranges(
+    name: str, k: int, f_hz: float, x, shape, slope, zeta: float = 0.0, mass: float = 1.0
+) -> None:
     """The rules of one mode alone (see the module docstring).
 
     Parameters
@@ -84,15 +106,25 @@ def check_mode_ranges(name: str, k: int, f_hz: float, x, shape, slope) -> None:
         Its natural frequency, Hz (> 0, finite).
     x, shape, slope : sequence of float
         Its grid (strictly increasing), shape and slope (or None), finite.
+    zeta, mass : float
+        Its damping ratio (>= 0) and modal mass, kg (> 0; 1 when mass-normalised).
 
     Raises
     ------
     InputError
         Named ``name`` with the value ``mode k: <key>``.
     """
-    if f_hz > MAX_FREQUENCY_HZ:
-        rule = f"= {f_hz:g} Hz: must be at most {MAX_FREQUENCY_HZ:g} Hz (a carbody mode)"
+    lo, hi = FREQUENCY_RANGE_HZ
+    if not lo <= f_hz <= hi:
+        rule = f"= {f_hz:g} Hz: must lie within {lo:g} to {hi:g} Hz (a carbody mode)"
         raise InputError(name, f"mode {k}: f_hz", rule)
+    if zeta > ZETA_MAX:
+        rule = f"= {zeta:g}: must be at most {ZETA_MAX:g} (far beyond critical already)"
+        raise InputError(name, f"mode {k}: zeta", rule)
+    lo, hi = MODAL_MASS_RANGE_KG
+    if not lo <= mass <= hi:
+        rule = f"= {mass:g} kg: must lie within {lo:g} to {hi:g} kg"
+        raise InputError(name, f"mode {k}: modal_mass", rule)
     xs = np.asarray(x, dtype=float)
     span = xs[-1] / 2 - xs[0] / 2  # halves: no overflow for a grid of ±1e308
     gaps = np.diff(xs / 2)
@@ -221,3 +253,23 @@ def check_modal_vehicle(carbody, L: float, m_c: float, pivots: tuple[float, floa
                 f"{MASS_FACTOR:g}"
             )
             raise InputError(name, f"mode {k}: {key}", rule)
+    _check_repeats(carbody)
+
+
+def _check_repeats(carbody) -> None:
+    """No shape repeats another: |cosine| <= MAX_SHAPE_COSINE over the common samples."""
+    lo, hi = carbody.span()
+    grid = np.linspace(lo, hi, 201)
+    unit = []
+    for mode in carbody.modes:
+        phi = np.interp(grid, mode.x, np.asarray(mode.shape) / np.max(np.abs(mode.shape)))
+        unit.append(phi / (np.linalg.norm(phi) or 1.0))
+    for j in range(1, len(unit)):
+        for i in range(j):
+            cos = abs(float(unit[i] @ unit[j]))
+            if cos > MAX_SHAPE_COSINE:
+                rule = (
+                    f"repeats the shape of mode {i + 1} (|cosine| {cos:.3f} > "
+                    f"{MAX_SHAPE_COSINE:g}): each flexible mode must be its own"
+                )
+                raise InputError(carbody.name, f"mode {j + 1}: shape", rule)

@@ -246,7 +246,7 @@ class CarbodyMode:
             mass = finite_real(name, mass, error=InputError, shown=where("modal_mass"))
             if not mass > 0:
                 raise InputError(name, where("modal_mass"), f"= {mass!r} kg: must be > 0")
-        check_mode_ranges(name, k, f_hz, x, shape, slope)
+        check_mode_ranges(name, k, f_hz, x, shape, slope, zeta, 1.0 if mass is None else mass)
         if self.symmetry is not None and self.symmetry not in SYMMETRIES:
             raise InputError(
                 name, where("symmetry"), f"= {self.symmetry!r}: must be one of {SYMMETRIES}"
