@@ -279,7 +279,7 @@ def test_actuator_outside_the_samples_is_named(capsys, tmp_path):
     assert "output F_x0" in err
     assert "x = 0 m" in err
     assert "--x" not in err
-    with pytest.raises(InputError, match="item 1"):
+    with pytest.raises(InputError, match="equipment item 1': at x = 1 m lies outside"):
         Vehicle(
             carbody=ModalCarbody(tuple(_beam_modes(2, np.linspace(3, 23, 81), (2.5e4,) * 2))),
             equipment=(Equipment(500.0, 8.0, 0.1, 1.0),),

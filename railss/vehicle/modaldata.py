@@ -350,9 +350,8 @@ class ModalCarbody:
         lo, hi = self.span()
         for i, item in enumerate(vehicle.equipment, start=1):
             if not lo - 1e-9 * max(1.0, hi) <= item.x <= hi + 1e-9 * max(1.0, hi):
-                where = f"{self.name} ({lo:g} to {hi:g} m)"
-                rule = f"at x = {item.x:g} m lies outside the samples of {where}"
-                raise InputError("equipment", f"item {i}", rule)
+                rule = f"at x = {item.x:g} m lies outside the samples ({lo:g} to {hi:g} m)"
+                raise InputError(self.name, f"equipment item {i}", rule)
 
     def span(self) -> tuple[float, float]:
         """The positions every mode has samples for, m from the front end.
