@@ -179,6 +179,13 @@ def test_check_fit_rules_by_hand():
     # Omega_c swapped onto Omega_r's upper bound (10 rad/m) counts as a bound too
     swapped = check_fit({"A": 1e-6, "Omega_c": 10.0, "Omega_r": 0.02}, np.zeros(50), 0.3)
     assert ("Omega_c", "upper", 10.0) in swapped.bounds
+    # a corner above ABOVE_BAND times the band's top is not resolved: flagged; just below: ok
+    p = {"A": 1e-6, "Omega_c": 0.99 * ABOVE_BAND, "Omega_r": 0.02}
+    assert check_fit(p, np.zeros(50), 0.3, band_top=1.0).ok
+    p["Omega_c"] = 1.01 * ABOVE_BAND
+    above = check_fit(p, np.zeros(50), 0.3, band_top=1.0)
+    assert not above.ok
+    assert "not resolved" in above.reason
 
 
 def test_docs_state_the_fit_rules():

@@ -23,7 +23,7 @@ option that gave the modes (``--modes``), the mode and the key (``mode 2: shape`
   - its modal mass (``modal_mass``, or 1 kg for a mass-normalised shape) lies
     within a factor :data:`MASS_FACTOR` of ``∫ rho phi² dx`` over the samples
     (times ``L / span`` for a partial grid);
-  - no two shapes repeat each other: their |cosine| over the common samples is
+  - no two shapes repeat each other: the absolute cosine of their shapes over the common samples is
     at most :data:`MAX_SHAPE_COSINE`.
 
 These rules are computed in a scaled form, so that no value overflows: a
@@ -70,7 +70,7 @@ MODAL_MASS_RANGE_KG = (1e-6, 1e12)
 """Modal masses a mode may have (1 kg for mass-normalised shapes), kg."""
 
 MAX_SHAPE_COSINE = 0.9
-"""Largest |cosine| between two modes' shapes (even mass line): above it one repeats the other."""
+"""Largest absolute cosine of two modes' shapes (even mass line): above it one repeats the other."""
 
 MIN_GAP_FRACTION = 1e-6
 """Smallest distance between neighbouring positions, as a fraction of the grid's span."""
@@ -257,7 +257,7 @@ def check_modal_vehicle(carbody, L: float, m_c: float, pivots: tuple[float, floa
 
 
 def _check_repeats(carbody) -> None:
-    """No shape repeats another: |cosine| <= MAX_SHAPE_COSINE over the common samples."""
+    """No shape repeats another: absolute cosine <= MAX_SHAPE_COSINE over the common samples."""
     lo, hi = carbody.span()
     grid = np.linspace(lo, hi, 201)
     unit = []
