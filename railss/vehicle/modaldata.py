@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 from ..errors import InputError
 from ..io.inputfile import read_input
 from ..realvalue import finite_real
+from .modalcheck import check_modal_vehicle, check_mode_ranges
 
 __all__ = [
     "MAX_BENDING",
@@ -55,8 +56,14 @@ SYMMETRIES = ("symmetric", "antisymmetric", "asymmetric")
 _MODE_KEYS = ("label", "symmetry", "f_hz", "zeta", "modal_mass", "x", "shape", "slope")
 
 
-def check_bending(n_bending: object, name: str = "n_bending") -> int:
-    """A number of beam bending modes, 0 to :data:`MAX_BENDING`.
+def check_bending(
+    n_bending: object, name: str = "n_bending", *, limit: int = MAX_BENDING, owner: str = "the beam"
+) -> int:
+    """A number of flexible carbody modes: the rule of ``--bending`` and ``n_bending``.
+
+    The one rule: a whole number from 0 to the modes the carbody has, the
+    beam's :data:`MAX_BENDING` or the modes of the modal data (at most
+    :data:`MAX_MODES`); 0 is the rigid carbody.
 
     Parameters
     ----------
@@ -64,6 +71,10 @@ def check_bending(n_bending: object, name: str = "n_bending") -> int:
         The number as given.
     name : str
         The parameter or option, for the error.
+    limit : int
+        The modes the carbody has.
+    owner : str
+        Whose modes they are, for the error (``the beam``, ``--modes``).
 
     Returns
     -------
@@ -73,11 +84,12 @@ def check_bending(n_bending: object, name: str = "n_bending") -> int:
     Raises
     ------
     InputError
-        Not a whole number in range.
+        ``must be a whole number from 0 to <limit>, the modes of <owner>``.
     """
     ok = not isinstance(n_bending, bool) and isinstance(n_bending, int | float)
-    if not ok or n_bending != int(n_bending) or not 0 <= n_bending <= MAX_BENDING:
-        raise InputError(name, n_bending, f"must be a whole number from 0 to {MAX_BENDING}")
+    if not ok or n_bending != int(n_bending) or not 0 <= n_bending <= limit:
+        rule = f"must be a whole number from 0 to {limit}, the modes of {owner}"
+        raise InputError(name, n_bending, rule)
     return int(n_bending)
 
 
@@ -234,6 +246,7 @@ class CarbodyMode:
             mass = finite_real(name, mass, error=InputError, shown=where("modal_mass"))
             if not mass > 0:
                 raise InputError(name, where("modal_mass"), f"= {mass!r} kg: must be > 0")
+        check_mode_ranges(name, k, f_hz, x, shape, slope, zeta, 1.0 if mass is None else mass)
         if self.symmetry is not None and self.symmetry not in SYMMETRIES:
             raise InputError(
                 name, where("symmetry"), f"= {self.symmetry!r}: must be one of {SYMMETRIES}"
@@ -300,7 +313,7 @@ class ModalCarbody:
         Parameters
         ----------
         n_bending : int, optional
-            0 to :attr:`n_modes`; ``None`` means all of them.
+            0 to :attr:`n_modes` (0: the rigid carbody); ``None`` means all of them.
 
         Returns
         -------
@@ -309,39 +322,46 @@ class ModalCarbody:
         Raises
         ------
         InputError
-            ``n_bending`` is more than the modes given.
+            Not a whole number from 0 to the modes given (:func:`check_bending`).
         """
         if n_bending is None:
             return self.n_modes
-        n = check_bending(n_bending)
-        if n > self.n_modes:
-            raise InputError(
-                "n_bending", n_bending, f"must be at most {self.n_modes}, the modes of {self.name}"
-            )
-        return n
+        return check_bending(n_bending, limit=self.n_modes, owner=self.name)
 
-    def check_reach(self, low: float, high: float) -> None:
-        """Refuse modes whose shape does not span ``[low, high]`` (the pivots).
+    def check_vehicle(self, vehicle) -> None:
+        """Refuse modes that do not fit the vehicle's carbody (:mod:`railss.vehicle.modalcheck`).
+
+        The grid within 0..L and reaching both pivots, each shape orthogonal to
+        the rigid bounce and pitch, its modal mass plausible, and every
+        equipment item on the samples.
 
         Parameters
         ----------
-        low, high : float
-            Positions from the front end, m: the front and rear pivots.
+        vehicle : Vehicle
+            The vehicle being built (its ``L``, ``m_c``, ``a_c``, ``equipment``).
 
         Raises
         ------
         InputError
-            Naming the mode and ``x``.
+            Naming :attr:`name` (``--modes``), the mode and the key.
         """
-        tol = 1e-9 * max(1.0, abs(high))
-        for k, mode in enumerate(self.modes, start=1):
-            if mode.x[0] > low + tol or mode.x[-1] < high - tol:
-                raise InputError(
-                    self.name,
-                    f"mode {k}: x",
-                    f"spans {mode.x[0]:g} to {mode.x[-1]:g} m: must reach both pivots "
-                    f"({low:g} and {high:g} m from the front end)",
-                )
+        pivots = (vehicle.L / 2 - vehicle.a_c, vehicle.L / 2 + vehicle.a_c)
+        check_modal_vehicle(self, vehicle.L, vehicle.m_c, pivots)
+        lo, hi = self.span()
+        for i, item in enumerate(vehicle.equipment, start=1):
+            if not lo - 1e-9 * max(1.0, hi) <= item.x <= hi + 1e-9 * max(1.0, hi):
+                rule = f"at x = {item.x:g} m lies outside the samples ({lo:g} to {hi:g} m)"
+                raise InputError(self.name, f"equipment item {i}", rule)
+
+    def span(self) -> tuple[float, float]:
+        """The positions every mode has samples for, m from the front end.
+
+        Returns
+        -------
+        tuple of float
+            ``(max of the first x, min of the last x)`` over the modes.
+        """
+        return max(m.x[0] for m in self.modes), min(m.x[-1] for m in self.modes)
 
     def truncated(self, n_bending: int | None) -> ModalCarbody:
         """The first ``n_bending`` modes (all for ``None``).
