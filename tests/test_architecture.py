@@ -47,6 +47,7 @@ STAGES = [
         "covariance.suspension",
     ),
     ("active.actuator", "active.plant", "active.controllers", "active.structures"),
+    ("active.kfreq",),
     (
         "active.closedloop",
         "active.loopint",

@@ -38,6 +38,7 @@ from ..standards.weighting import check_standard, wab_poles_residues, wab_respon
 from ..vehicle.argument import as_vehicle
 from ..vehicle.carbody import POINT_NAMES
 from ..vehicle.params import Vehicle
+from .kfreq import ControllerFrequency, controller_frequency
 from .plant import PIVOT_SIGNALS, SECONDARY_ACTUATORS, plant_matrices
 
 __all__ = ["ClosedLoop", "closed_loop", "closed_loop_of", "controller_matrices", "loop_response"]
@@ -216,6 +217,11 @@ class ClosedLoop:
         """The second-order model, sensor rows, controller and ``S`` of the direct route."""
         nb, act_x, at, xs, k_in, K, S = self.wiring
         return (*_response_rows(self.vehicle, self.model, nb, act_x, at, xs, k_in), K, S)
+
+    @cached_property
+    def k_frequency(self) -> ControllerFrequency:
+        """``K(iω)`` in bounded memory (:func:`railss.active.kfreq.controller_frequency`)."""
+        return controller_frequency(self.wiring[5])
 
     @property
     def n_carbody(self) -> int:
@@ -435,17 +441,6 @@ def _response_rows(vehicle, model, nb, act_x, at, xs, k_in):
 
 
 # ------------------------------------------------------------ direct integral
-def _controller_response(K: tuple, w: np.ndarray) -> np.ndarray:
-    """K(iω) = C_k (iωI - A_k)⁻¹ B_k + D_k, shape (len(w), n_out, n_in)."""
-    Ak, Bk, Ck, Dk = K
-    out = np.broadcast_to(Dk, (len(w), *Dk.shape)).astype(complex)
-    if Ak.shape[0]:
-        eye = np.eye(Ak.shape[0])
-        rhs = np.broadcast_to(Bk, (len(w), *Bk.shape))
-        out = out + Ck @ np.linalg.solve(1j * w[:, None, None] * eye - Ak, rhs)
-    return out
-
-
 class _LoopResponse:
     """The closed-loop carbody displacements per axle, solved at each frequency."""
 
@@ -454,12 +449,17 @@ class _LoopResponse:
 
     def solve(self, omega: np.ndarray) -> np.ndarray:
         """Coordinates q per unit axle displacement: (K + iωC − ω²M − Bf S K Y) q = (R + iωP)."""
-        eom, Sq, Sv, Sa, K, S = self.cl.response
+        eom, Sq, Sv, Sa, _, S = self.cl.response
         w = np.atleast_1d(np.asarray(omega, dtype=float))[:, None, None]
         Z = eom.K + 1j * w * eom.C - w**2 * eom.M
         Y = Sq + 1j * w * Sv - w**2 * Sa  # (N, ny, n)
-        Z = Z - eom.Bf @ S @ _controller_response(K, w[:, 0, 0]) @ Y
+        Z = Z - eom.Bf @ S @ self.cl.k_frequency(w[:, 0, 0]) @ Y
         return np.linalg.solve(Z, eom.R + 1j * w * eom.P)
+
+    @property
+    def n_dof(self) -> int:
+        """Number of second-order coordinates."""
+        return self.cl.response[0].n_dof
 
     def frequency_response(self, omega: np.ndarray) -> np.ndarray:
         """The carbody rows of :meth:`solve`, shape (len(omega), nc, 4)."""
@@ -480,8 +480,8 @@ def loop_response(cl: ClosedLoop, omega) -> tuple[np.ndarray, np.ndarray]:
     acc : ndarray, complex, shape (len(omega), nc, 4)
     force : ndarray, complex, shape (len(omega), len(cl.actuators), 4)
     """
-    _, Sq, Sv, Sa, K, _ = cl.response
+    _, Sq, Sv, Sa, _, _ = cl.response
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     q = _LoopResponse(cl).solve(w)
     Y = Sq + 1j * w[:, None, None] * Sv - w[:, None, None] ** 2 * Sa
-    return -(w**2)[:, None, None] * q[:, : cl.n_carbody], _controller_response(K, w) @ Y @ q
+    return -(w**2)[:, None, None] * q[:, : cl.n_carbody], cl.k_frequency(w) @ Y @ q

@@ -26,7 +26,7 @@ import numpy as np
 from ..covariance.integral import covariance_integral
 from ..standards.weighting import wab_response
 from ..vehicle.params import Vehicle
-from .closedloop import ClosedLoop, _controller_response, _LoopResponse, _response_rows
+from .closedloop import ClosedLoop, _LoopResponse, _response_rows
 from .plant import SECONDARY_ACTUATORS
 
 __all__ = ["loop_aux_response", "loop_integral", "loop_integrals"]
@@ -41,6 +41,7 @@ class _IntegralView:
     n_carbody: int
     vehicle_poles: tuple
     eom: _LoopResponse
+    subject: str = "closed-loop"
 
 
 def _view(cl: ClosedLoop) -> _IntegralView:
@@ -107,11 +108,11 @@ def loop_aux_response(cl: ClosedLoop, omega) -> tuple[np.ndarray, np.ndarray]:
         The signals of ``cl.aux_names``: each force, ``d_sec1``, ``d_sec2``,
         each actuator's relative velocity.
     """
-    _, Sq, Sv, Sa, K, _ = cl.response
+    _, Sq, Sv, Sa, _, _ = cl.response
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     iw, w2 = 1j * w[:, None, None], (w**2)[:, None, None]
     q = _LoopResponse(cl).solve(w)
-    force = _controller_response(K, w) @ (Sq + iw * Sv - w2 * Sa) @ q
+    force = cl.k_frequency(w) @ (Sq + iw * Sv - w2 * Sa) @ q
     Rq, Rv, Ra = _aux_rows(cl)
     z = (Rq + iw * Rv - w2 * Ra) @ q  # d_sec1, d_sec2, v at each carbody actuator
     rel, k = [], 2

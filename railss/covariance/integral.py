@@ -15,10 +15,18 @@ from ..track.excitation import axle_offsets, temporal_density, wave_numbers
 from ..track.standard import track_spectrum
 from .spectral import SpectralModel
 
-__all__ = ["covariance_integral"]
+__all__ = ["BUDGET_BYTES", "covariance_integral"]
 
-_CHUNK = 4096
-_PANELS = 4096  # panels per batch (61 440 frequencies)
+BUDGET_BYTES = 256 * 2**20
+"""Budget of the working arrays of one batch of frequencies, bytes (256 MiB)."""
+
+OMEGA_MAX = 2 * np.pi * 20_000.0
+"""Largest pole magnitude the direct integral takes, rad/s (20 kHz, four times the tail's start)."""
+
+ZETA_MIN = 1e-6
+"""Smallest damping ratio of a pole the direct integral takes."""
+
+_PANELS = 4096  # at most this many panels per batch (61 440 frequencies)
 _XK, _WK, _WG = None, None, None
 
 
@@ -66,12 +74,20 @@ def _kronrod():
     return _XK, _WK, _WG
 
 
+def _batch(n_dof: int, m: int) -> int:
+    """Frequencies per batch: the solves (``n_dof²``) and the spectral matrices (``m²``)
+    of a batch stay under :data:`BUDGET_BYTES`."""
+    per = 16 * (6 * n_dof * n_dof + 3 * m * m + 8 * n_dof)
+    return int(np.clip(BUDGET_BYTES // per // 15, 16, _PANELS)) * 15
+
+
 def _integrand(sm: SpectralModel, V: float, A, omega: np.ndarray, response=None) -> np.ndarray:
     """(1/π) Re of the spectral matrix of y at ω: shape (len(ω), m, m)."""
     tau = axle_offsets(sm.vehicle) / V
     h = None
-    for i in range(0, len(omega), _CHUNK):  # chunks keep the batched solves in cache
-        w = omega[i : i + _CHUNK]
+    chunk = min(4096, _batch(sm.eom.n_dof, 0))
+    for i in range(0, len(omega), chunk):  # chunks keep the batched solves in cache
+        w = omega[i : i + chunk]
         if response is None:  # displacement per axle (weighted accelerations below)
             q = sm.eom.frequency_response(w)[:, : sm.n_carbody, :]
             y = -(w**2)[:, None] * np.einsum("ncj,nj->nc", q, np.exp(1j * w[:, None] * tau))
@@ -79,11 +95,47 @@ def _integrand(sm: SpectralModel, V: float, A, omega: np.ndarray, response=None)
             y = np.einsum("ncj,nj->nc", response(w), np.exp(1j * w[:, None] * tau))
         if h is None:
             h = np.empty((len(omega), y.shape[1]), dtype=complex)
-        h[i : i + _CHUNK] = y
+        h[i : i + chunk] = y
     scale = temporal_density(A, omega, V) / np.pi
     if response is None:
         scale = scale * np.abs(wab_response(1j * omega, sm.standard)) ** 2
     return scale[:, None, None] * np.real(h[:, :, None] * np.conj(h[:, None, :]))
+
+
+def _other_method(A) -> str:
+    if A.method == "covariance":
+        return "use the covariance method (--method covariance), which is exact there"
+    return f"the direct integral is the only method for {A.name} (no stable spectral factor)"
+
+
+def _check_poles(sm, V: float, A) -> None:
+    """Refuse, before integrating, poles the direct integral cannot resolve (see the rules)."""
+    lam = np.asarray(sm.vehicle_poles[0])
+    subject = getattr(sm, "subject", "vehicle")
+    where = {
+        "vehicle": " (a carbody mode of --modes, or the vehicle's parameters)",
+        "closed-loop": " (the loop of --controller or --skyhook)",
+    }.get(subject, "")
+    mag = np.abs(lam)
+    zeta = -lam.real / np.where(mag > 0, mag, 1.0)
+    if mag.size and mag.max() > OMEGA_MAX:
+        p = lam[np.argmax(mag)]
+        raise InputError(
+            f"{subject} pole",
+            f"{p.real:.4g}{p.imag:+.4g}j",
+            f"|s| = {abs(p):.3g} rad/s is above {OMEGA_MAX:.3g} rad/s (20 kHz), far outside "
+            f"the band the direct integral resolves (a stiff system: a very large gain){where}; "
+            + _other_method(A),
+        )
+    if mag.size and zeta.min() < ZETA_MIN:
+        p = lam[np.argmin(zeta)]
+        raise InputError(
+            f"{subject} pole",
+            f"{p.real:.4g}{p.imag:+.4g}j",
+            f"damping ratio {-p.real / abs(p):.3g} is below {ZETA_MIN:g}: the resonance is too "
+            f"narrow for the direct integral to resolve to its tolerance{where}; "
+            + _other_method(A),
+        )
 
 
 def covariance_integral(
@@ -106,7 +158,10 @@ def covariance_integral(
     larger than their share of ``rtol`` are halved until the summed estimate
     meets it.  The tail above 5 kHz is mapped onto a finite panel (its
     Gauss-Kronrod difference is part of the error estimate).  Panels are
-    evaluated in batches, so memory stays bounded.
+    evaluated in batches sized so that a batch's working arrays (the solves
+    at its frequencies and the spectral matrices) stay under
+    :data:`BUDGET_BYTES` (256 MiB); a controller's own response ``K(iω)``
+    has the same budget (:mod:`railss.active.kfreq`), whatever its order.
 
     Parameters
     ----------
@@ -132,6 +187,10 @@ def covariance_integral(
     Raises
     ------
     InputError
+        A pole faster than :data:`OMEGA_MAX` (20 kHz: a stiff loop, such as a
+        skyhook of 1e10 N·s/m or more) or with a damping ratio below
+        :data:`ZETA_MIN` (a nearly undamped mode), refused before integrating;
+        a refinement that does not converge within ``max_intervals`` panels.
         The speed is so low that more than ``max_intervals`` panels would be
         needed (below about 0.15 km/h for the Table 1 vehicle); the covariance
         method has no such limit.
@@ -145,6 +204,7 @@ def covariance_integral(
     """
     xk, wk, wg = _kronrod()
     A = track_spectrum(A)
+    _check_poles(sm, V, A)
     corners = V * wave_numbers(A)
     lam = sm.vehicle_poles[0]
     lam = lam[lam.imag > 0]
@@ -176,11 +236,13 @@ def covariance_integral(
         )
     nc = sm.n_carbody if response is None else response(np.ones(1)).shape[1]
 
+    per_batch = _batch(sm.eom.n_dof, nc) // 15
+
     def panel(lo, hi):
         K = np.empty((len(lo), nc, nc))
         G = np.empty_like(K)
-        for i in range(0, len(lo), _PANELS):
-            sl = slice(i, i + _PANELS)
+        for i in range(0, len(lo), per_batch):
+            sl = slice(i, i + per_batch)
             mid, half = (lo[sl] + hi[sl]) / 2, (hi[sl] - lo[sl]) / 2
             omega = (mid[:, None] + half[:, None] * xk[None, :]).ravel()
             f = _integrand(sm, V, A, omega, response).reshape(len(mid), 15, nc, nc)
@@ -215,7 +277,12 @@ def covariance_integral(
         mid = (lo + hi) / 2
         lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
         if len(lo) > max_intervals:
-            raise RuntimeError("direct integral did not converge")  # pragma: no cover
+            raise InputError(
+                "method",
+                "integral",
+                f"the direct integral did not reach rtol = {rtol:g} within {max_intervals} "
+                "panels; " + _other_method(A),
+            )
     total = done + total_tail
     d = np.sqrt(np.abs(np.diag(total)))
     norm = np.outer(d, d)

@@ -42,7 +42,13 @@ from ..ride.comfort_index import n_mv
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .pade import design_plant_matrices
-from .target import Regulator, solve_force_target, solve_with_proxy
+from .target import (
+    RHO_MAX,
+    RHO_MIN,
+    Regulator,
+    bounded_search,
+    check_weight,
+)
 
 __all__ = [
     "DEFAULT_MEASURED",
@@ -335,11 +341,23 @@ def _design(
     acc = [i for i in z if P.outputs[i].startswith("z_acc_")]
     reg = Regulator(P.A, P.B[:, 1:], P.C[acc], P.D[acc][:, 1:])
     if target is None:
-        K = _controller(P, y, reg.gain(force_weight), L, measured, hsv_tol)
+        check_weight(force_weight)
+        try:
+            gain = reg.gain(force_weight)
+        except (np.linalg.LinAlgError, ValueError):
+            raise InputError(
+                "force_weight", force_weight, "leaves the regulator's Riccati equation unsolvable"
+            ) from None
+        K = _controller(P, y, gain, L, measured, hsv_tol)
         return K, math.log(force_weight), 1
+    lims = (math.log(RHO_MIN), math.log(RHO_MAX))
 
     def design(log_rho, tol=None, order=None):
-        K = _controller(P, y, reg.gain(math.exp(log_rho)), L, measured, tol, order)
+        try:  # the search stays within [RHO_MIN, RHO_MAX]
+            gain = reg.gain(math.exp(min(max(log_rho, lims[0]), lims[1])))
+        except (np.linalg.LinAlgError, ValueError):
+            return None, math.inf
+        K = _controller(P, y, gain, L, measured, tol, order)
         try:
             return K, _force_rms(K, vehicle, speed_kmh, model, track, actuator).max()
         except InputError as exc:  # unstable with the exact delays: too little force weight
@@ -367,11 +385,7 @@ def _design(
         return float(np.sqrt(np.max(np.einsum("ij,jk,ik->i", Kx, X, Kx))))
 
     exact = reduced if hsv_tol is not None else design
-    if actuator is None:  # the exact force is cheap: a secant on it directly
-        return solve_force_target(exact, target, math.log(rho))
-    # with actuator states the closed loop's residue form is ill conditioned and the
-    # exact force takes the Lyapunov form (about 20 times the cost): few of them
-    return solve_with_proxy(exact, proxy, target, math.log(rho))
+    return bounded_search(exact, design, proxy if actuator is not None else None, target, rho)
 
 
 def _force_rms(K, vehicle, speed_kmh, model, track, actuator=None) -> np.ndarray:

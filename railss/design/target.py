@@ -27,7 +27,114 @@ import scipy.linalg
 
 from ..errors import InputError
 
-__all__ = ["Regulator", "solve_force_target", "solve_with_proxy"]
+__all__ = [
+    "RHO_MAX",
+    "RHO_MIN",
+    "Regulator",
+    "bounded_search",
+    "check_weight",
+    "reachable_forces",
+    "solve_force_target",
+    "solve_with_proxy",
+    "target_error",
+]
+
+RHO_MIN, RHO_MAX = 1e-8, 1.0
+"""The force weights ρ a design takes, (m/s²)/N: outside them the regulator's
+Riccati equation is too ill conditioned to solve (Table 1 at 250 km/h: from
+about 3.5e5 N r.m.s. at ρ = 1e-8 down to 2e-4 N at ρ = 1: a lighter design
+is no design)."""
+
+
+def check_weight(rho: float) -> None:
+    """Refuse a force weight outside ``[RHO_MIN, RHO_MAX]``, naming ``force_weight``."""
+    if not RHO_MIN <= rho <= RHO_MAX:
+        raise InputError(
+            "force_weight",
+            rho,
+            f"must be from {RHO_MIN:g} to {RHO_MAX:g} (m/s²)/N: outside it the regulator's "
+            "Riccati equation is too ill conditioned to solve",
+        )
+
+
+def reachable_forces(design, ends=(True, True)) -> tuple[float, float]:
+    """The smallest and largest r.m.s. forces the search over ``[RHO_MIN, RHO_MAX]`` reaches.
+
+    Parameters
+    ----------
+    design : callable
+        As :func:`solve_force_target` (``inf`` for an unstable loop).
+    ends : tuple of bool
+        Which ends to compute (the other is ``nan``).
+
+    Returns
+    -------
+    f_lo : float
+        The force of the lightest design, at ``RHO_MAX``, N.
+    f_hi : float
+        The force of the heaviest design stable with the exact delays: at
+        ``RHO_MIN``, or the first decade above it whose loop is stable, N.
+    """
+    f_lo = design(math.log(RHO_MAX))[1] if ends[0] else math.nan
+    f_hi, x = math.inf, math.log(RHO_MIN)
+    while ends[1] and not math.isfinite(f_hi) and x < math.log(RHO_MAX):
+        f_hi = design(x)[1]
+        x += math.log(10.0)
+    return f_lo, f_hi
+
+
+def target_error(target: float, design, forces=None) -> InputError:
+    """The refusal of an unreachable ``force_rms_target``, with the reachable range."""
+    f_lo, f_hi = reachable_forces(design) if forces is None else forces
+    ends = []
+    if not math.isnan(f_lo):
+        ends.append(f"at least {f_lo:.4g} N (force_weight = {RHO_MAX:g})")
+    if math.isfinite(f_hi):
+        ends.append(f"at most {f_hi:.4g} N (the heaviest design stable with the true delays)")
+    return InputError(
+        "force_rms_target",
+        target,
+        f"cannot be reached by this design with force_weight from {RHO_MIN:g} to {RHO_MAX:g} "
+        f"(m/s²)/N: the busier actuator's r.m.s. force must be {' and '.join(ends)}",
+    )
+
+
+def bounded_search(exact, design, proxy, target: float, rho: float):
+    """The design of ``force_rms_target`` with ρ in ``[RHO_MIN, RHO_MAX]``, or a refusal.
+
+    A first guess outside the range is checked against the force at the
+    range's end on its side (one or a few designs), so that an unreachable
+    target is refused quickly; a search that fails is refused with both ends.
+
+    Parameters
+    ----------
+    exact, design : callable
+        The designs searched (reduced or not) and the full design, as
+        :func:`solve_force_target`.
+    proxy : callable or None
+        As :func:`solve_with_proxy`; None for :func:`solve_force_target`.
+    target : float
+        The budget, N.
+    rho : float
+        The first guess of ρ.
+
+    Returns
+    -------
+    As :func:`solve_force_target`.
+    """
+    if rho < RHO_MIN or rho > RHO_MAX:
+        f_lo, f_hi = reachable_forces(design, (rho > RHO_MAX, rho < RHO_MIN))
+        if target < f_lo or target > f_hi:
+            raise target_error(target, design, (f_lo, f_hi))
+        rho = min(max(rho, RHO_MIN), RHO_MAX)
+    try:
+        if proxy is None:
+            return solve_force_target(exact, target, math.log(rho))
+        return solve_with_proxy(exact, proxy, target, math.log(rho))
+    except InputError as exc:
+        if exc.name != "force_rms_target":
+            raise
+        raise target_error(target, design) from None
 
 
 class Regulator:

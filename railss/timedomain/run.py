@@ -72,6 +72,28 @@ its sort order and Gaussian numbers, the modal filter states, the record), so
 1 kHz, far beyond EN 12299's 5-minute zones.
 """
 
+MAX_WORK = 2e10
+"""Largest work estimate of a closed-loop run, ``n² × steps`` with ``n`` the
+controller's order plus the vehicle's states (about 20): the eigen-decomposition of
+the closed loop and its modal filters grow with both.  A 50-state controller may
+run 600 s at 1 kHz (3.0e9); at 1 kHz a 1000-state one may run 19 s and a
+2500-state one 3.1 s.
+"""
+
+
+def _check_work(controller, n_steps: float, duration: float) -> None:
+    """Refuse, before any work, a controller whose order makes the run too costly."""
+    order = int(getattr(controller, "nstates", 0) or 0)
+    work = (order + 20) ** 2 * n_steps
+    if work > MAX_WORK:
+        raise InputError(
+            "controller",
+            f"order {order}",
+            f"with duration = {duration:g} s ({n_steps:.3g} steps) gives a work estimate "
+            f"(order + 20)² × steps = {work:.3g} > {MAX_WORK:.0e}: shorten the run to at most "
+            f"{MAX_WORK / (order + 20) ** 2 / (n_steps / duration):.3g} s or reduce the controller",
+        )
+
 
 # ------------------------------------------------------------------ driver
 def simulate(
@@ -170,6 +192,8 @@ def simulate(
                 "sample_rate", sample_rate, f"{rule}: at most {MAX_STEPS / duration:g} Hz"
             )
         raise InputError("duration", duration, f"{rule}: at most {longest:g} s")
+    if controller is not None:
+        _check_work(controller, n_steps, duration)
     rng, seed_value = check_seed(seed)
     points = carbody_points(vehicle, at, x)
     if not points:
