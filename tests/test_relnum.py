@@ -1,6 +1,7 @@
 """Large and extreme controllers: bounded memory, refusals before the work, and agreement."""
 
 import json
+import re
 import time
 import tracemalloc
 
@@ -132,12 +133,22 @@ def test_lqg_force_weight_outside_its_range_is_refused():
         lqg_design(None, 250.0, force_weight=1e-12)
 
 
-def test_lqg_unreachable_small_target_is_refused_with_the_range():
-    # formerly a 25 s search; the lightest design (rho = 1) of Table 1 at 250 km/h gives
-    # about 2e-4 N, so 1e-9 N is refused with that end
-    with pytest.raises(InputError, match=r"force_rms_target = 1e-09: .*at least 0.000") as exc:
-        lqg_design(None, 250.0, force_rms_target=1e-9)
-    assert "force_weight = 1" in str(exc.value)
+@pytest.mark.parametrize("target", [1e-9, 1e9])
+def test_lqg_unreachable_target_is_refused_quickly_with_the_range(target):
+    # formerly a 25 s search (1e-9) and scipy's LinAlgError (1e9).  The exact forces of
+    # Table 1 at 250 km/h span about 2e-4 N (rho = 1) to 3.5e5 N (rho = 1e-8), measured
+    # by the exact closed-loop covariance; the stated range is the design plant's
+    start = time.perf_counter()
+    with pytest.raises(
+        InputError, match=r"force_rms_target = (1e-09|1000000000.0): cannot be reached"
+    ) as exc:
+        lqg_design(None, 250.0, force_rms_target=target)
+    assert time.perf_counter() - start < 10
+    lo, hi = (
+        float(v) for v in re.findall(r"about ([0-9.e+-]+) N to ([0-9.e+-]+) N", str(exc.value))[0]
+    )
+    assert 1e-4 < lo < 4e-4
+    assert 2e5 < hi < 1e6
 
 
 def test_simulate_refuses_a_large_controller_before_the_work(capsys, tmp_path):

@@ -385,7 +385,7 @@ def _design(
         return float(np.sqrt(np.max(np.einsum("ij,jk,ik->i", Kx, X, Kx))))
 
     exact = reduced if hsv_tol is not None else design
-    return bounded_search(exact, design, proxy if actuator is not None else None, target, rho)
+    return bounded_search(exact, proxy, target, rho, use_proxy=actuator is not None)
 
 
 def _force_rms(K, vehicle, speed_kmh, model, track, actuator=None) -> np.ndarray:

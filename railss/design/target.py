@@ -21,6 +21,7 @@ depend on ρ and is designed once.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import scipy.linalg
@@ -28,6 +29,7 @@ import scipy.linalg
 from ..errors import InputError
 
 __all__ = [
+    "REACH_MARGIN",
     "RHO_MAX",
     "RHO_MIN",
     "Regulator",
@@ -57,84 +59,98 @@ def check_weight(rho: float) -> None:
         )
 
 
-def reachable_forces(design, ends=(True, True)) -> tuple[float, float]:
-    """The smallest and largest r.m.s. forces the search over ``[RHO_MIN, RHO_MAX]`` reaches.
+REACH_MARGIN = 2.0
+"""A target is refused before the search when it lies outside the design plant's
+predicted forces at the ends of ``[RHO_MIN, RHO_MAX]`` by more than this factor."""
+
+
+def reachable_forces(proxy) -> tuple[float, float]:
+    """The r.m.s. forces the design plant predicts at the ends of ``[RHO_MIN, RHO_MAX]``.
 
     Parameters
     ----------
-    design : callable
-        As :func:`solve_force_target` (``inf`` for an unstable loop).
-    ends : tuple of bool
-        Which ends to compute (the other is ``nan``).
+    proxy : callable
+        ``proxy(log_rho) -> force``: the design plant's prediction of the full
+        controller's force (one Lyapunov solve), as in :func:`solve_with_proxy`.
 
     Returns
     -------
-    f_lo : float
-        The force of the lightest design, at ``RHO_MAX``, N.
-    f_hi : float
-        The force of the heaviest design stable with the exact delays: at
-        ``RHO_MIN``, or the first decade above it whose loop is stable, N.
+    f_lo, f_hi : float
+        At ``RHO_MAX`` (the lightest design) and at ``RHO_MIN`` (the heaviest), N;
+        0 and ``inf`` where the design plant gives no finite prediction.
     """
-    f_lo = design(math.log(RHO_MAX))[1] if ends[0] else math.nan
-    f_hi, x = math.inf, math.log(RHO_MIN)
-    while ends[1] and not math.isfinite(f_hi) and x < math.log(RHO_MAX):
-        f_hi = design(x)[1]
-        x += math.log(10.0)
-    return f_lo, f_hi
+    out = []
+    for rho, default in ((RHO_MAX, 0.0), (RHO_MIN, math.inf)):
+        try:
+            with warnings.catch_warnings():  # a near-marginal state of the design plant: the
+                warnings.simplefilter("ignore", RuntimeWarning)  # estimate is coarse anyway
+                f = proxy(math.log(rho))
+        except (np.linalg.LinAlgError, ValueError):
+            f = default  # no prediction at this end: no bound on its side
+        out.append(f if math.isfinite(f) and f > 0 else default)
+    return out[0], out[1]
 
 
-def target_error(target: float, design, forces=None) -> InputError:
+def target_error(target: float, forces: tuple[float, float]) -> InputError:
     """The refusal of an unreachable ``force_rms_target``, with the reachable range."""
-    f_lo, f_hi = reachable_forces(design) if forces is None else forces
-    ends = []
-    if not math.isnan(f_lo):
-        ends.append(f"at least {f_lo:.4g} N (force_weight = {RHO_MAX:g})")
-    if math.isfinite(f_hi):
-        ends.append(f"at most {f_hi:.4g} N (the heaviest design stable with the true delays)")
+    f_lo, f_hi = forces
     return InputError(
         "force_rms_target",
         target,
-        f"cannot be reached by this design with force_weight from {RHO_MIN:g} to {RHO_MAX:g} "
-        f"(m/s²)/N: the busier actuator's r.m.s. force must be {' and '.join(ends)}",
+        f"cannot be reached by this design: with force_weight from {RHO_MIN:g} to "
+        f"{RHO_MAX:g} (m/s²)/N the busier actuator's r.m.s. force ranges from about "
+        f"{f_lo:.3g} N to {f_hi:.3g} N (the design plant's prediction; heavier designs may be "
+        "unstable with the true delays)",
     )
 
 
-def bounded_search(exact, design, proxy, target: float, rho: float):
+def bounded_search(exact, proxy, target: float, rho: float, *, use_proxy: bool):
     """The design of ``force_rms_target`` with ρ in ``[RHO_MIN, RHO_MAX]``, or a refusal.
 
-    A first guess outside the range is checked against the force at the
-    range's end on its side (one or a few designs), so that an unreachable
-    target is refused quickly; a search that fails is refused with both ends.
+    The design plant's forces at the ends of the range (two Lyapunov
+    solves, :func:`reachable_forces`) bound the search: a target outside them
+    by more than :data:`REACH_MARGIN` is refused at once, with the range; a
+    search that reaches an end of the range with the force still on the wrong
+    side of the target, or that fails, is refused with the same range.
 
     Parameters
     ----------
-    exact, design : callable
-        The designs searched (reduced or not) and the full design, as
-        :func:`solve_force_target`.
-    proxy : callable or None
-        As :func:`solve_with_proxy`; None for :func:`solve_force_target`.
+    exact : callable
+        The designs searched, as :func:`solve_force_target` (ρ clamped to the range).
+    proxy : callable
+        As :func:`solve_with_proxy`.
     target : float
         The budget, N.
     rho : float
         The first guess of ρ.
+    use_proxy : bool
+        Search by :func:`solve_with_proxy` (few exact designs) rather than
+        :func:`solve_force_target`.
 
     Returns
     -------
     As :func:`solve_force_target`.
     """
-    if rho < RHO_MIN or rho > RHO_MAX:
-        f_lo, f_hi = reachable_forces(design, (rho > RHO_MAX, rho < RHO_MIN))
-        if target < f_lo or target > f_hi:
-            raise target_error(target, design, (f_lo, f_hi))
-        rho = min(max(rho, RHO_MIN), RHO_MAX)
+    forces = reachable_forces(proxy)
+    if not forces[0] / REACH_MARGIN <= target <= forces[1] * REACH_MARGIN:
+        raise target_error(target, forces)
+    rho = min(max(rho, RHO_MIN), RHO_MAX)
+    lo, hi = math.log(RHO_MIN), math.log(RHO_MAX)
+
+    def guarded(x):  # at an end of the range on the wrong side of the target: unreachable
+        K, f = exact(x)
+        if (x <= lo and math.isfinite(f) and f < 0.95 * target) or (x >= hi and f > target):
+            raise target_error(target, forces)
+        return K, f
+
     try:
-        if proxy is None:
-            return solve_force_target(exact, target, math.log(rho))
-        return solve_with_proxy(exact, proxy, target, math.log(rho))
+        if use_proxy:
+            return solve_with_proxy(guarded, proxy, target, math.log(rho))
+        return solve_force_target(guarded, target, math.log(rho))
     except InputError as exc:
         if exc.name != "force_rms_target":
             raise
-        raise target_error(target, design) from None
+        raise target_error(target, forces) from None
 
 
 class Regulator:
