@@ -18,6 +18,7 @@ from railss.cli.main import main
 from railss.covariance.integral import BUDGET_BYTES
 from railss.design.lqg import lqg_design
 from railss.errors import InputError
+from railss.timedomain.run import simulate
 
 
 def _generated(n, seed=0):
@@ -152,7 +153,7 @@ def test_lqg_unreachable_target_is_refused_quickly_with_the_range(target):
 
 
 def test_simulate_refuses_a_large_controller_before_the_work(capsys, tmp_path):
-    # order 300 for 600 s at 1 kHz: (320)² × 6e5 = 6.1e10 > 2e10
+    # order 300 for 600 s at 1 kHz: 320 × 6e5 = 1.9e8 > 5e7 modes × steps
     A, B, C, D = _generated(300)
     path = tmp_path / "k.json"
     data = {"A": A.tolist(), "B": B.tolist(), "C": C.tolist(), "D": D.tolist()}
@@ -165,4 +166,7 @@ def test_simulate_refuses_a_large_controller_before_the_work(capsys, tmp_path):
     assert (code, out, err.count("\n")) == (2, "", 1)
     assert "--controller = 'order 300'" in err
     assert "duration = 600 s" in err
-    assert "2e+10" in err
+    assert "5e+07" in err
+    # above the order limit at any duration (the 2500-state case of 20 s went past 60 s, 7.5 GB)
+    with pytest.raises(InputError, match=r"order 600.*above 500"):
+        simulate(None, 200.0, duration=20.0, controller=_ss(*_generated(600)))

@@ -187,6 +187,9 @@ def accelerations(cascade: ModalCascade, u: np.ndarray, dt: float) -> tuple[np.n
     return _response(cascade, u, dt, raw=True)
 
 
+_BLOCK_BYTES = 64 * 2**20  # the modal records of one block of modes
+
+
 def modal_response(
     poles: np.ndarray, inputs: np.ndarray, outputs, u: np.ndarray, dt: float
 ) -> list[np.ndarray]:
@@ -194,7 +197,9 @@ def modal_response(
 
     Each pole λ_v is the scalar recursion of ``m_v' = λ_v m_v + b_v · u``
     (one per complex-conjugate pair, from the static state of ``u[0]``); each
-    output matrix ``c`` gives ``y[:, p] = Σ_v c[p, v] m_v`` (real).  The
+    output matrix ``c`` gives ``y[:, p] = Σ_v c[p, v] m_v`` (real), summed by
+    blocks of modes whose records take at most 64 MiB (one matrix product per
+    block, so the cost grows as modes × steps).  The
     vehicle part of :func:`accelerations` and the actuator signals of
     :mod:`railss.timedomain.actuator_records` are this recursion.
 
@@ -218,14 +223,16 @@ def modal_response(
     """
     u = np.asarray(u, dtype=float)
     ys = [np.zeros((u.shape[0], c.shape[0])) for c in outputs]
-    for v, lam in enumerate(poles):
-        if lam.imag < 0:
-            continue
-        m = _foh_filter(lam, u @ inputs[v], dt)
-        scale = 1.0 if lam.imag == 0 else 2.0  # a conjugate pair counts twice
+    upper = np.flatnonzero(np.asarray(poles).imag >= 0)
+    scale = np.where(np.asarray(poles).imag > 0, 2.0, 1.0)  # a conjugate pair counts twice
+    block = max(1, _BLOCK_BYTES // (16 * max(u.shape[0], 1)))  # modes per block
+    for i in range(0, len(upper), block):
+        vs = upper[i : i + block]
+        M = np.empty((u.shape[0], len(vs)), dtype=complex)
+        for k, v in enumerate(vs):
+            M[:, k] = _foh_filter(poles[v], u @ inputs[v], dt)
         for y, c in zip(ys, outputs, strict=True):
-            for p in range(c.shape[0]):
-                y[:, p] += scale * (c[p, v] * m).real
+            y += (M @ (scale[vs] * c[:, vs]).T).real
     return ys
 
 

@@ -72,26 +72,36 @@ its sort order and Gaussian numbers, the modal filter states, the record), so
 1 kHz, far beyond EN 12299's 5-minute zones.
 """
 
-MAX_WORK = 2e10
-"""Largest work estimate of a closed-loop run, ``n² × steps`` with ``n`` the
-controller's order plus the vehicle's states (about 20): the eigen-decomposition of
-the closed loop and its modal filters grow with both.  A 50-state controller may
-run 600 s at 1 kHz (3.0e9); at 1 kHz a 1000-state one may run 19 s and a
-2500-state one 3.1 s.
-"""
+MAX_ORDER = 500
+"""Largest controller order of a run: the closed loop is eigen-decomposed several times
+(its cascade for each weighting, the spectral reference), at ``n³`` each; a 2500-state
+controller took 47 s per decomposition (loaded machine)."""
+
+MAX_WORK = 5e7
+"""Largest work estimate of a closed-loop run, ``(order + 20) × steps`` (modes × samples
+of the modal recursions, :func:`railss.timedomain.cascade.modal_response`; the vehicle
+and the weightings give about 20 modes).  An LQG of 34 states may run 600 s at 1 kHz
+(3.2e7); a 500-state controller at most 96 s (60 s took 51 s, loaded)."""
 
 
 def _check_work(controller, n_steps: float, duration: float) -> None:
     """Refuse, before any work, a controller whose order makes the run too costly."""
     order = int(getattr(controller, "nstates", 0) or 0)
-    work = (order + 20) ** 2 * n_steps
+    work = (order + 20) * n_steps
+    if order > MAX_ORDER:
+        raise InputError(
+            "controller",
+            f"order {order}",
+            f"is above {MAX_ORDER} for the time domain (the closed loop's eigen-decompositions "
+            f"grow as order³): reduce the controller (comfort takes any order)",
+        )
     if work > MAX_WORK:
         raise InputError(
             "controller",
             f"order {order}",
             f"with duration = {duration:g} s ({n_steps:.3g} steps) gives a work estimate "
-            f"(order + 20)² × steps = {work:.3g} > {MAX_WORK:.0e}: shorten the run to at most "
-            f"{MAX_WORK / (order + 20) ** 2 / (n_steps / duration):.3g} s or reduce the controller",
+            f"(order + 20) × steps = {work:.3g} > {MAX_WORK:.0e}: shorten the run to at most "
+            f"{MAX_WORK / (order + 20) / (n_steps / duration):.3g} s or reduce the controller",
         )
 
 
