@@ -67,6 +67,32 @@ def test_thousand_state_controller_integral_in_bounded_memory():
         assert np.max(np.abs(Xi - X) / np.outer(d, d)) < 1e-8
 
 
+@pytest.mark.parametrize("seed", range(2))
+def test_generated_controllers_integral_agrees_or_is_refused(seed):
+    # generated cases: order 65-300, coupling 0.01-30, gains over five decades; the
+    # integral either agrees with the exact covariance to 1e-8 or is refused in one
+    # InputError, within seconds (formerly 61 GiB at order 1000)
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.integers(DIRECT_ORDER + 1, 300))
+    A, B, C, D = _generated(n, seed)
+    A[np.arange(n - 1), np.arange(1, n)] *= rng.choice([0.1, 10.0, 300.0])
+    gain = 10 ** rng.uniform(-4, 1)
+    start = time.perf_counter()
+    refused = None
+    try:
+        cl = closed_loop(None, "flexible", _ss(A, gain * B, gain * C, D))
+        acc, _ = loop_covariances(cl, 200 / 3.6, "poor")
+        acc_i, _, _ = loop_integrals(cl, 200 / 3.6, "poor")
+    except InputError as exc:
+        refused = str(exc)
+    if refused is None:
+        d = np.sqrt(np.diag(acc))
+        assert np.max(np.abs(acc_i - acc) / np.outer(d, d)) < 1e-8
+    else:
+        assert "order" in refused or "pole" in refused
+    assert time.perf_counter() - start < 30
+
+
 def test_defective_large_controller_is_refused_by_order():
     # a 100-state Jordan block: no modal form, too large for the direct solve
     n = 100
