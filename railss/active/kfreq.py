@@ -69,7 +69,17 @@ class ControllerFrequency:
     chunk: int
 
     def __call__(self, w) -> np.ndarray:
-        """``K(iω)``, complex, shape ``(len(w), n_out, n_in)``."""
+        """``K(iω)`` at the angular frequencies ``w``.
+
+        Parameters
+        ----------
+        w : array_like
+            Angular frequencies, rad/s.
+
+        Returns
+        -------
+        ndarray, complex, shape (len(w), n_out, n_in)
+        """
         w = np.atleast_1d(np.asarray(w, dtype=float))
         out = np.empty((len(w), *self.D.shape), dtype=complex)
         out[:] = self.D

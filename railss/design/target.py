@@ -49,7 +49,18 @@ is no design)."""
 
 
 def check_weight(rho: float) -> None:
-    """Refuse a force weight outside ``[RHO_MIN, RHO_MAX]``, naming ``force_weight``."""
+    """Refuse a force weight outside ``[RHO_MIN, RHO_MAX]``, naming ``force_weight``.
+
+    Parameters
+    ----------
+    rho : float
+        The force weight, (m/s²)/N.
+
+    Raises
+    ------
+    InputError
+        Outside the range.
+    """
     if not RHO_MIN <= rho <= RHO_MAX:
         raise InputError(
             "force_weight",
@@ -92,7 +103,19 @@ def reachable_forces(proxy) -> tuple[float, float]:
 
 
 def target_error(target: float, forces: tuple[float, float]) -> InputError:
-    """The refusal of an unreachable ``force_rms_target``, with the reachable range."""
+    """The refusal of an unreachable ``force_rms_target``, with the reachable range.
+
+    Parameters
+    ----------
+    target : float
+        The budget, N.
+    forces : tuple of float
+        The range of :func:`reachable_forces`, N.
+
+    Returns
+    -------
+    InputError
+    """
     f_lo, f_hi = forces
     return InputError(
         "force_rms_target",
