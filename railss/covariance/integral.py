@@ -112,6 +112,7 @@ def _check_poles(sm, V: float, A) -> None:
     """Refuse, before integrating, poles the direct integral cannot resolve (see the rules)."""
     lam = np.asarray(sm.vehicle_poles[0])
     subject = getattr(sm, "subject", "vehicle")
+    name = "controller" if subject == "closed-loop" else "vehicle"  # what the CLI maps
     where = {
         "vehicle": " (a carbody mode of --modes, or the vehicle's parameters)",
         "closed-loop": " (the loop of --controller or --skyhook)",
@@ -121,8 +122,8 @@ def _check_poles(sm, V: float, A) -> None:
     if mag.size and mag.max() > OMEGA_MAX:
         p = lam[np.argmax(mag)]
         raise InputError(
-            f"{subject} pole",
-            f"{p.real:.4g}{p.imag:+.4g}j",
+            name,
+            f"{subject} pole {p.real:.4g}{p.imag:+.4g}j",
             f"|s| = {abs(p):.3g} rad/s is above {OMEGA_MAX:.3g} rad/s (20 kHz), far outside "
             f"the band the direct integral resolves (a stiff system: a very large gain){where}; "
             + _other_method(A),
@@ -130,8 +131,8 @@ def _check_poles(sm, V: float, A) -> None:
     if mag.size and zeta.min() < ZETA_MIN:
         p = lam[np.argmin(zeta)]
         raise InputError(
-            f"{subject} pole",
-            f"{p.real:.4g}{p.imag:+.4g}j",
+            name,
+            f"{subject} pole {p.real:.4g}{p.imag:+.4g}j",
             f"damping ratio {-p.real / abs(p):.3g} is below {ZETA_MIN:g}: the resonance is too "
             f"narrow for the direct integral to resolve to its tolerance{where}; "
             + _other_method(A),
@@ -191,6 +192,8 @@ def covariance_integral(
         skyhook of 1e10 N·s/m or more) or with a damping ratio below
         :data:`ZETA_MIN` (a nearly undamped mode), refused before integrating;
         a refinement that does not converge within ``max_intervals`` panels.
+        Each is named ``controller`` in closed loop and ``vehicle`` otherwise
+        (the command line names the option that gave the controller).
         The speed is so low that more than ``max_intervals`` panels would be
         needed (below about 0.15 km/h for the Table 1 vehicle); the covariance
         method has no such limit.
@@ -278,10 +281,9 @@ def covariance_integral(
         lo, hi = np.concatenate([lo, mid]), np.concatenate([mid, hi])
         if len(lo) > max_intervals:
             raise InputError(
-                "method",
-                "integral",
-                f"the direct integral did not reach rtol = {rtol:g} within {max_intervals} "
-                "panels; " + _other_method(A),
+                "controller" if getattr(sm, "subject", "vehicle") == "closed-loop" else "vehicle",
+                "the direct integral",
+                f"did not reach rtol = {rtol:g} within {max_intervals} panels; " + _other_method(A),
             )
     total = done + total_tail
     d = np.sqrt(np.abs(np.diag(total)))
