@@ -21,13 +21,159 @@ depend on ρ and is designed once.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
 
-__all__ = ["Regulator", "solve_force_target", "solve_with_proxy"]
+__all__ = [
+    "REACH_MARGIN",
+    "RHO_MAX",
+    "RHO_MIN",
+    "Regulator",
+    "bounded_search",
+    "check_weight",
+    "reachable_forces",
+    "solve_force_target",
+    "solve_with_proxy",
+    "target_error",
+]
+
+RHO_MIN, RHO_MAX = 1e-8, 1.0
+"""The force weights ρ a design takes, (m/s²)/N: outside them the regulator's
+Riccati equation is too ill conditioned to solve (Table 1 at 250 km/h: from
+about 3.5e5 N r.m.s. at ρ = 1e-8 down to 2e-4 N at ρ = 1: a lighter design
+is no design)."""
+
+
+def check_weight(rho: float) -> None:
+    """Refuse a force weight outside ``[RHO_MIN, RHO_MAX]``, naming ``force_weight``.
+
+    Parameters
+    ----------
+    rho : float
+        The force weight, (m/s²)/N.
+
+    Raises
+    ------
+    InputError
+        Outside the range.
+    """
+    if not RHO_MIN <= rho <= RHO_MAX:
+        raise InputError(
+            "force_weight",
+            rho,
+            f"must be from {RHO_MIN:g} to {RHO_MAX:g} (m/s²)/N: outside it the regulator's "
+            "Riccati equation is too ill conditioned to solve",
+        )
+
+
+REACH_MARGIN = 2.0
+"""A target is refused before the search when it lies outside the design plant's
+predicted forces at the ends of ``[RHO_MIN, RHO_MAX]`` by more than this factor."""
+
+
+def reachable_forces(proxy) -> tuple[float, float]:
+    """The r.m.s. forces the design plant predicts at the ends of ``[RHO_MIN, RHO_MAX]``.
+
+    Parameters
+    ----------
+    proxy : callable
+        ``proxy(log_rho) -> force``: the design plant's prediction of the full
+        controller's force (one Lyapunov solve), as in :func:`solve_with_proxy`.
+
+    Returns
+    -------
+    f_lo, f_hi : float
+        At ``RHO_MAX`` (the lightest design) and at ``RHO_MIN`` (the heaviest), N;
+        0 and ``inf`` where the design plant gives no finite prediction.
+    """
+    out = []
+    for rho, default in ((RHO_MAX, 0.0), (RHO_MIN, math.inf)):
+        try:
+            with warnings.catch_warnings():  # a near-marginal state of the design plant: the
+                warnings.simplefilter("ignore", RuntimeWarning)  # estimate is coarse anyway
+                f = proxy(math.log(rho))
+        except (np.linalg.LinAlgError, ValueError):
+            f = default  # no prediction at this end: no bound on its side
+        out.append(f if math.isfinite(f) and f > 0 else default)
+    return out[0], out[1]
+
+
+def target_error(target: float, forces: tuple[float, float]) -> InputError:
+    """The refusal of an unreachable ``force_rms_target``, with the reachable range.
+
+    Parameters
+    ----------
+    target : float
+        The budget, N.
+    forces : tuple of float
+        The range of :func:`reachable_forces`, N.
+
+    Returns
+    -------
+    InputError
+    """
+    f_lo, f_hi = forces
+    return InputError(
+        "force_rms_target",
+        target,
+        f"cannot be reached by this design: with force_weight from {RHO_MIN:g} to "
+        f"{RHO_MAX:g} (m/s²)/N the busier actuator's r.m.s. force ranges from about "
+        f"{f_lo:.3g} N to {f_hi:.3g} N (the design plant's prediction; heavier designs may be "
+        "unstable with the true delays)",
+    )
+
+
+def bounded_search(exact, proxy, target: float, rho: float, *, use_proxy: bool):
+    """The design of ``force_rms_target`` with ρ in ``[RHO_MIN, RHO_MAX]``, or a refusal.
+
+    The design plant's forces at the ends of the range (two Lyapunov
+    solves, :func:`reachable_forces`) bound the search: a target outside them
+    by more than :data:`REACH_MARGIN` is refused at once, with the range; a
+    search that reaches an end of the range with the force still on the wrong
+    side of the target, or that fails, is refused with the same range.
+
+    Parameters
+    ----------
+    exact : callable
+        The designs searched, as :func:`solve_force_target` (ρ clamped to the range).
+    proxy : callable
+        As :func:`solve_with_proxy`.
+    target : float
+        The budget, N.
+    rho : float
+        The first guess of ρ.
+    use_proxy : bool
+        Search by :func:`solve_with_proxy` (few exact designs) rather than
+        :func:`solve_force_target`.
+
+    Returns
+    -------
+    As :func:`solve_force_target`.
+    """
+    forces = reachable_forces(proxy)
+    if not forces[0] / REACH_MARGIN <= target <= forces[1] * REACH_MARGIN:
+        raise target_error(target, forces)
+    rho = min(max(rho, RHO_MIN), RHO_MAX)
+    lo, hi = math.log(RHO_MIN), math.log(RHO_MAX)
+
+    def guarded(x):  # at an end of the range on the wrong side of the target: unreachable
+        K, f = exact(x)
+        if (x <= lo and math.isfinite(f) and f < 0.95 * target) or (x >= hi and f > target):
+            raise target_error(target, forces)
+        return K, f
+
+    try:
+        if use_proxy:
+            return solve_with_proxy(guarded, proxy, target, math.log(rho))
+        return solve_force_target(guarded, target, math.log(rho))
+    except InputError as exc:
+        if exc.name != "force_rms_target":
+            raise
+        raise target_error(target, forces) from None
 
 
 class Regulator:
