@@ -255,3 +255,19 @@ def test_simulate_over_a_record_with_an_unusable_fit_warns_once(capsys, tmp_path
     assert len(err.splitlines()) == 1
     assert err.startswith("railss: warning: ")
     assert "N_MV_spectral" in err
+    # ... and the reference it cannot give is left out: null in the JSON, '-' in the table
+    assert main([*argv, "--json"]) == 0
+    out, err = capsys.readouterr()
+    rows = json.loads(out)["results"]
+    assert len(err.splitlines()) == 1
+    assert all(r["N_MV_spectral"] is None and r["VDV_spectral"] is None for r in rows)
+    assert all(r["N_MV_time"] > 0 and r["VDV"] > 0 for r in rows)
+
+
+def test_simulate_over_a_record_with_a_usable_fit_keeps_its_reference(capsys):
+    # the example record's fit is usable (tests above): its spectral reference stays a number
+    argv = ["simulate", "--speed", "100", "--duration", "22", "--track-file", str(EXAMPLE)]
+    assert main([*argv, "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert err == ""
+    assert all(r["N_MV_spectral"] > 0 for r in json.loads(out)["results"])

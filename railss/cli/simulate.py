@@ -274,6 +274,7 @@ def _warn_fit(track) -> None:
     if check is not None and not check.ok:
         print(
             f"railss: warning: {track.source}: the fit of eq. (23) is not usable, so "
-            f"N_MV_spectral and cv_time (which come from it) are no reference: {check.reason}",
+            f"N_MV_spectral, VDV_spectral and cv_time (which come from it) are left out: "
+            f"{check.reason}",
             file=sys.stderr,
         )

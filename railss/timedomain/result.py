@@ -18,6 +18,20 @@ __all__ = ["SimulationResult"]
 
 
 # ------------------------------------------------------------------ result
+
+
+def _finite(value: float) -> float | None:
+    """A JSON value: ``None`` where the reference could not be computed (NaN)."""
+    return float(value) if np.isfinite(value) else None
+
+
+def _cell(value: float, spec: str, unit: str = "") -> str:
+    """A table cell, ``-`` where the reference could not be computed (NaN)."""
+    if not np.isfinite(value):
+        return "-".rjust(len(f"{0.0:{spec}}{unit}"))
+    return f"{value:{spec}}{unit}"
+
+
 @dataclass(frozen=True, eq=False)
 class SimulationResult:
     """A time-domain run over a random track and the comfort indices from it.
@@ -73,7 +87,9 @@ class SimulationResult:
         (:func:`railss.standards.indices.vdv`, σ from :func:`railss.ride.comfort_index.comfort`).
     track_file : str or None
         The measured record driven (None for a random track); ``N_MV_spectral``
-        and ``cv_time`` are then those of its fitted eq. (23) spectrum.
+        and ``cv_time`` are then those of its fitted eq. (23) spectrum, NaN
+        (null in :meth:`to_dict`, ``-`` in :meth:`table`) when that fit cannot
+        be used (:mod:`railss.track.fitcheck`).
     actuators : ActuatorRecord or None
         With a controller in the loop: each actuator's force and the strokes
         ``d_sec1``, ``d_sec2`` over the analysed record, their r.m.s. next to
@@ -175,14 +191,14 @@ class SimulationResult:
                 "x_m": float(x),
                 "N_MV_time": float(self.N_MV_time[i]),
                 "N_MV_en12299": float(self.N_MV_en12299[i]),
-                "N_MV_spectral": float(self.N_MV_spectral[i]),
+                "N_MV_spectral": _finite(self.N_MV_spectral[i]),
                 "VDV": float(self.VDV[i]),
-                "VDV_spectral": float(self.VDV_spectral[i]),
+                "VDV_spectral": _finite(self.VDV_spectral[i]),
             }
             row.update({k: float(v[i]) for k, v in stats.items()})
             if details:
                 row["a_w_rms"] = float(self.a_rms[i])
-                row["cv_time"] = float(self.cv_time[i])
+                row["cv_time"] = _finite(self.cv_time[i])
             rows.append(row)
         out: dict[str, object] = {"results": rows}
         if self.actuators is not None:
@@ -219,11 +235,12 @@ class SimulationResult:
             f"{'(±1 sd)':>7}  {'N_MV_spectral':>13}  {'diff':>6}  {'N_MV_en12299':>12}",
         ]
         for i, (label, x) in enumerate(self.points):
-            diff = self.N_MV_time[i] / self.N_MV_spectral[i] - 1
+            diff = 100 * (self.N_MV_time[i] / self.N_MV_spectral[i] - 1)
             lines.append(
                 f"{label:<10}  {x:7.3f}  {self.a_rms[i]:8.5f}  {self.N_MV_time[i]:9.4f}  "
-                f"{self.cv_time[i] * self.N_MV_time[i]:7.4f}  {self.N_MV_spectral[i]:13.4f}  "
-                f"{100 * diff:+5.1f}%  {self.N_MV_en12299[i]:12.4f}"
+                f"{_cell(self.cv_time[i] * self.N_MV_time[i], '7.4f')}  "
+                f"{_cell(self.N_MV_spectral[i], '13.4f')}  "
+                f"{_cell(diff, '+5.1f', '%')}  {self.N_MV_en12299[i]:12.4f}"
             )
         lines.append(
             "N_MV_time = 6·Φ⁻¹(0.95)·r.m.s. (eq. 29, Gaussian); "
@@ -235,7 +252,7 @@ class SimulationResult:
         )
         for i, label in enumerate(self.labels):
             lines.append(
-                f"{label:<10}  {self.VDV[i]:7.4f}  {self.VDV_spectral[i]:8.4f}  "
+                f"{label:<10}  {self.VDV[i]:7.4f}  {_cell(self.VDV_spectral[i], '8.4f')}  "
                 f"{stats['Cc_z_p50'][i]:8.4f}  {stats['Cc_z_p95'][i]:6.4f}  "
                 f"{stats['Cc_z_max'][i]:6.4f}"
             )

@@ -282,8 +282,11 @@ def _run(
     t = dt * np.arange(n_total)
     eta, pos = run_inputs(vehicle, V, t, track, rng=rng)
     bar.update()
+    unusable = False  # a fit of eq. (23) that cannot be used gives no spectral reference
     if measured is not None:  # the fit is the spectral reference and gives the scatter
-        track, seed_value = estimate_track(measured).fitted, None
+        estimate = estimate_track(measured)
+        track, seed_value = estimate.fitted, None
+        unusable = estimate.check is not None and not estimate.check.ok
     a, a_w = (r[k0:] for r in accelerations(cascade, eta, dt))
     a_wk = weighted_response(cascade_k, eta, dt)[k0:]
     bar.update()
@@ -301,6 +304,13 @@ def _run(
         vehicle, model, controller, eta, dt, k0, V, track, standard=standard
     )
     bar.update()
+    reference = {
+        "N_MV_spectral": np.array([r.N_MV for r in spectral.rows]),
+        "cv_time": cv,
+        "VDV_spectral": np.array([r.indices["vdv"] for r in spectral.rows]),
+    }
+    if unusable:
+        reference = {k: np.full_like(v, np.nan) for k, v in reference.items()}
     return SimulationResult(
         vehicle=vehicle,
         speed_kmh=speed_kmh,
@@ -320,10 +330,8 @@ def _run(
         a_rms=a_rms,
         N_MV_time=6 * PHI_95 * a_rms,
         N_MV_en12299=n_mv_en12299(a_w, dt),
-        N_MV_spectral=np.array([r.N_MV for r in spectral.rows]),
-        cv_time=cv,
         VDV=vibration_dose(a_wk, dt),
-        VDV_spectral=np.array([r.indices["vdv"] for r in spectral.rows]),
         track_file=None if measured is None else (measured.source or "(samples)"),
         actuators=actuators,
+        **reference,
     )
