@@ -10,13 +10,13 @@ r.m.s. (railss.active.loopbatch).
 
 import numpy as np
 import pytest
+from suspension_outputs import suspension_rows
 
 from railss.active.controllers import skyhook
 from railss.errors import InputError
 from railss.model.eom import physical_model
 from railss.ride.comfort_index import comfort
 from railss.track.excitation import axle_offsets, temporal_density
-from railss.vehicle.carbody import carbody_shape
 from railss.vehicle.params import Vehicle
 
 NAMES = ["k_zc", "c_zc", "k_zb", "c_zb", "m_c", "J_b", "EI", "zeta_s"]
@@ -84,19 +84,7 @@ def test_profile_max_gradient_danskin():
 def _direct_suspension_variances(v, V, track="poor"):
     """The direct integral of eq. (29)'s form for the ten suspension outputs, with the tail."""
     eom = physical_model(v, "flexible")
-    n, names = eom.n_dof, eom.coordinates
-    pos = {c: i for i, c in enumerate(names)}
-    pivots = np.array([v.L / 2 - v.a_c, v.L / 2 + v.a_c])
-    w = carbody_shape(v, pivots, 2)
-    Cq, Cv, De, Dd = np.zeros((10, n)), np.zeros((10, n)), np.zeros((10, 4)), np.zeros((10, 4))
-    for i in (0, 1):
-        Cq[i, :4] = w[i]
-        Cq[i, pos[f"z_b{i + 1}"]] -= 1.0
-        for j, side in ((2 * i, 1.0), (2 * i + 1, -1.0)):
-            Cq[2 + j, pos[f"z_b{i + 1}"]], Cq[2 + j, pos[f"theta_b{i + 1}"]] = 1.0, side * v.a_b
-            De[2 + j, j] = -1.0
-            Cq[6 + j], Cv[6 + j] = 2 * v.k_zb * Cq[2 + j], 2 * v.c_zb * Cq[2 + j]
-            De[6 + j, j], Dd[6 + j, j] = -2 * v.k_zb, -2 * v.c_zb
+    Cq, Cv, De, Dd = suspension_rows(v, eom)
     tau = axle_offsets(v) / V
     # composite 16-point Gauss-Legendre on log-spaced panels up to W, then the tail
     W = 2 * np.pi * 3000.0

@@ -19,31 +19,14 @@ frequency response of the same model.
 import numpy as np
 import scipy.linalg
 import scipy.signal
+from suspension_outputs import suspension_rows
 
 from railss.model.eom import physical_model
 from railss.ride.comfort_index import comfort
 from railss.track.excitation import axle_offsets, shaping_matrices, temporal_density
-from railss.vehicle.carbody import carbody_shape
 from railss.vehicle.params import Vehicle
 
 KMH, STEP, T, T0 = 200.0, 0.04, 200.0, 20.0  # speed, grid (m), record and run-in (s)
-
-
-def _outputs(v, eom):
-    """Rows on q, q', η, η' of d_sec1-2, d_prim1-4 and Q_dyn1-4 (bogie 1 leads)."""
-    n, pos = eom.n_dof, {c: i for i, c in enumerate(eom.coordinates)}
-    pivots = np.array([v.L / 2 - v.a_c, v.L / 2 + v.a_c])
-    w = carbody_shape(v, pivots, 2)
-    Cq, Cv, De, Dd = np.zeros((10, n)), np.zeros((10, n)), np.zeros((10, 4)), np.zeros((10, 4))
-    for i in (0, 1):
-        Cq[i, :4] = w[i]
-        Cq[i, pos[f"z_b{i + 1}"]] -= 1.0
-        for j, side in ((2 * i, 1.0), (2 * i + 1, -1.0)):
-            Cq[2 + j, pos[f"z_b{i + 1}"]], Cq[2 + j, pos[f"theta_b{i + 1}"]] = 1.0, side * v.a_b
-            De[2 + j, j] = -1.0
-            Cq[6 + j], Cv[6 + j] = 2 * v.k_zb * Cq[2 + j], 2 * v.c_zb * Cq[2 + j]
-            De[6 + j, j], Dd[6 + j, j] = -2 * v.k_zb, -2 * v.c_zb
-    return Cq, Cv, De, Dd
 
 
 def _track(V, h, n, rng):
@@ -78,7 +61,7 @@ def _simulate(v, rng):
     Be = np.vstack([np.zeros((k, 4)), Minv @ eom.R])
     Bd = np.vstack([np.zeros((k, 4)), Minv @ eom.P])
     Bh = Be + A @ Bd  # x̃ = x − B_η' η is driven by η alone
-    Cq, Cv, De, Dd = _outputs(v, eom)
+    Cq, Cv, De, Dd = suspension_rows(v, eom)
     Cx = np.hstack([Cq, Cv])
     lam, X = np.linalg.eig(A)
     left, right = np.linalg.solve(X, Bh), Cx @ X
@@ -96,7 +79,7 @@ def _simulate(v, rng):
 def _predicted_cv(v, V, variance):
     """Relative standard deviation of the T-second r.m.s. of each output (module text)."""
     eom = physical_model(v, "flexible")
-    Cq, Cv, De, Dd = _outputs(v, eom)
+    Cq, Cv, De, Dd = suspension_rows(v, eom)
     tau = axle_offsets(v) / V
     om = np.geomspace(1e-3, 2 * np.pi * 500.0, 40000)
     q = eom.frequency_response(om)
