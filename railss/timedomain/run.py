@@ -13,6 +13,7 @@ method and its errors.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -226,82 +227,80 @@ def simulate(
         )
         raise InputError("duration", duration, rule)
 
+    plan = _Plan(
+        vehicle=vehicle, speed_kmh=speed_kmh, model=model, points=points,
+        seed_value=seed_value, dt=dt, k0=k0, n_total=n_total, V=V, track=track,
+        measured=measured, rng=rng, cascade=cascade, cascade_k=cascade_k, sm=sm, phi=phi,
+        at=at, x=x, standard=standard, controller=controller,
+    )  # fmt: skip
     with progress_bar(_STAGES, enabled=progress, desc="simulate", unit="stage") as bar:
-        return _run(
-            vehicle,
-            speed_kmh,
-            model,
-            points,
-            seed_value,
-            dt,
-            k0,
-            n_total,
-            V,
-            track,
-            measured,
-            rng,
-            cascade,
-            cascade_k,
-            sm,
-            phi,
-            at,
-            x,
-            standard,
-            controller,
-            bar,
-        )
+        return _run(plan, bar)
 
 
 _STAGES = 5  # track, responses, spectral reference, scatter, actuators
 
 
-def _run(
-    vehicle,
-    speed_kmh,
-    model,
-    points,
-    seed_value,
-    dt,
-    k0,
-    n_total,
-    V,
-    track,
-    measured,
-    rng,
-    cascade,
-    cascade_k,
-    sm,
-    phi,
-    at,
-    x,
-    standard,
-    controller,
-    bar,
-) -> SimulationResult:
+@dataclass(frozen=True)
+class _Plan:
+    """A run's checked inputs, its points and cascades, as :func:`simulate` prepared them."""
+
+    vehicle: Vehicle
+    speed_kmh: float
+    model: str
+    points: list
+    seed_value: int | None
+    dt: float
+    k0: int
+    n_total: int
+    V: float
+    track: object
+    measured: MeasuredTrack | None
+    rng: np.random.Generator
+    cascade: object
+    cascade_k: object
+    sm: object
+    phi: np.ndarray
+    at: object
+    x: object
+    standard: str
+    controller: object
+
+
+def _run(plan: _Plan, bar) -> SimulationResult:
     """The run itself, once every input is checked; ``bar`` moves once per stage."""
-    t = dt * np.arange(n_total)
-    eta, pos = run_inputs(vehicle, V, t, track, rng=rng)
+    track, seed_value = plan.track, plan.seed_value
+    t = plan.dt * np.arange(plan.n_total)
+    eta, pos = run_inputs(plan.vehicle, plan.V, t, track, rng=plan.rng)
     bar.update()
     unusable = False  # a fit of eq. (23) that cannot be used gives no spectral reference
-    if measured is not None:  # the fit is the spectral reference and gives the scatter
-        estimate = estimate_track(measured)
+    if plan.measured is not None:  # the fit is the spectral reference and gives the scatter
+        estimate = estimate_track(plan.measured)
         track, seed_value = estimate.fitted, None
         unusable = estimate.check is not None and not estimate.check.ok
-    a, a_w = (r[k0:] for r in accelerations(cascade, eta, dt))
-    a_wk = weighted_response(cascade_k, eta, dt)[k0:]
+    a, a_w = (r[plan.k0 :] for r in accelerations(plan.cascade, eta, plan.dt))
+    a_wk = weighted_response(plan.cascade_k, eta, plan.dt)[plan.k0 :]
     bar.update()
-    t_rec = t[k0:]
-    rms_5s = window_rms(a_w, dt)
+    t_rec = t[plan.k0 :]
+    rms_5s = window_rms(a_w, plan.dt)
     a_rms = np.sqrt(np.mean(a_w**2, axis=0))
     spectral = comfort(
-        vehicle, speed_kmh, models=model, at=at, x=x, track=track, standard=standard,
-        index="vdv", duration=len(t_rec) * dt, controller=controller,
+        plan.vehicle, plan.speed_kmh, models=plan.model, at=plan.at, x=plan.x, track=track,
+        standard=plan.standard, index="vdv", duration=len(t_rec) * plan.dt,
+        controller=plan.controller,
     )  # fmt: skip
     bar.update()
-    _, cv = predicted_scatter(sm, phi, V, track, len(t_rec) * dt)
+    _, cv = predicted_scatter(plan.sm, plan.phi, plan.V, track, len(t_rec) * plan.dt)
     bar.update()
     actuators = actuator_record(
-        vehicle, model, controller, eta, dt, k0, V, track, standard=standard
+        plan.vehicle,
+        plan.model,
+        plan.controller,
+        eta,
+        plan.dt,
+        plan.k0,
+        plan.V,
+        track,
+        standard=plan.standard,
     )
     bar.update()
     reference = {
@@ -312,26 +311,26 @@ def _run(
     if unusable:
         reference = {k: np.full_like(v, np.nan) for k, v in reference.items()}
     return SimulationResult(
-        vehicle=vehicle,
-        speed_kmh=speed_kmh,
-        model=model,
-        points=tuple((label, float(xm)) for label, xm in points),
+        vehicle=plan.vehicle,
+        speed_kmh=plan.speed_kmh,
+        model=plan.model,
+        points=tuple((label, float(xm)) for label, xm in plan.points),
         seed=seed_value,
-        dt=dt,
-        transient=k0 * dt,
+        dt=plan.dt,
+        transient=plan.k0 * plan.dt,
         t=t_rec,
-        profile=TrackProfile(pos[k0:, 0].copy(), eta[k0:, 0].copy(), track_A(track)),
-        eta=eta[k0:],
+        profile=TrackProfile(pos[plan.k0 :, 0].copy(), eta[plan.k0 :, 0].copy(), track_A(track)),
+        eta=eta[plan.k0 :],
         a=a,
         a_w=a_w,
         a_wk=a_wk,
         rms_5s=rms_5s,
-        cc_z=sliding_rms(a_w, dt),
+        cc_z=sliding_rms(a_w, plan.dt),
         a_rms=a_rms,
         N_MV_time=6 * PHI_95 * a_rms,
-        N_MV_en12299=n_mv_en12299(a_w, dt),
-        VDV=vibration_dose(a_wk, dt),
-        track_file=None if measured is None else (measured.source or "(samples)"),
+        N_MV_en12299=n_mv_en12299(a_w, plan.dt),
+        VDV=vibration_dose(a_wk, plan.dt),
+        track_file=None if plan.measured is None else (plan.measured.source or "(samples)"),
         actuators=actuators,
         **reference,
     )
