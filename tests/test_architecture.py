@@ -53,10 +53,13 @@ STAGES = [
         "active.loopcov",
         "active.loopbatch",
         "active.loopgrad",
+        "active.actuator_columns",
     ),
     ("active.schedule",),
     (
         "ride.suspension_result",
+        "ride.comfort_row",
+        "ride.comfort_table",
         "ride.comfort_result",
         "ride.profile_result",
         "ride.comfort_gradient",

@@ -307,16 +307,16 @@ def with_design(result, vehicle, models, speeds, points, spec, standard, *design
     ----------
     result : ComfortResult
         Of :func:`railss.ride.comfort_index.comfort` for these arguments, or,
-        with ``rows_of``, one without rows (its method, track and indices).
+        with ``rows_of``, one without value arrays (its method, track and indices).
     vehicle, models, speeds, points, spec, standard
         The checked arguments of that call.
     *design
         ``suspension, profile, gradient, controller, controller_gradient``.
     rows_of : callable, optional
-        ``rows_of(model, variances) -> list of ComfortRow``: the value rows
-        made from :attr:`DesignEvaluation.variances` (the variances that
-        the gradients are computed with), so that the values are computed
-        once.
+        ``rows_of(model, variances) -> dict of str to ndarray``: the value
+        columns of one model, shape (S, P) each, made from
+        :attr:`DesignEvaluation.variances` (the variances that the gradients
+        are computed with), so that the values are computed once.
 
     Returns
     -------
@@ -327,7 +327,7 @@ def with_design(result, vehicle, models, speeds, points, spec, standard, *design
         rule = "has no rational spectral factor: suspension outputs and gradients need one"
         raise InputError("track", spec.name, rule)
     xs = [float(p[1]) for p in points]
-    rows, susp, prof, i = list(result.rows), [], [], 0
+    dN, d_index, susp, prof, names, columns = [], {}, [], [], (), {}
     for model in models:
         ev = design_evaluation(
             vehicle, model, speeds, spec, x=xs, gradient=gradient, standard=standard,
@@ -340,16 +340,21 @@ def with_design(result, vehicle, models, speeds, points, spec, standard, *design
                 if bad.any():
                     rule = f"give a non-finite N_MV at {speeds[int(np.argmax(bad))]:g} km/h"
                     raise InputError("vehicle", "parameters", rule)
-            rows += rows_of(model, ev.variances)
-        # Python floats by tolist(): one conversion per array, not one per entry
-        dN = np.moveaxis(ev.dN, 0, -1).tolist()  # [speed][point][parameter]
-        d_other = {ix: np.moveaxis(d, 0, -1).tolist() for ix, d in ev.d_index.items()}
-        for s in range(len(speeds)):
-            for p in range(len(xs)):
-                grad = dict(zip(ev.names, dN[s][p], strict=True))
-                other = {ix: dict(zip(ev.names, d[s][p], strict=True)) for ix, d in d_other.items()}
-                rows[i] = replace(rows[i], gradient=grad, index_gradient=other if grad else {})
-                i += 1
+            columns[model] = rows_of(model, ev.variances)
+        names = ev.names
+        dN.append(ev.dN)
+        for ix, d in ev.d_index.items():
+            d_index.setdefault(INDICES[ix].column, []).append(d)
         susp += ev.suspension
         prof += ev.profile
-    return replace(result, rows=tuple(rows), suspension=tuple(susp), profile=tuple(prof))
+    grads = {"N_MV": np.stack(dN, axis=1)} | {c: np.stack(d, axis=1) for c, d in d_index.items()}
+    values = {} if rows_of is None else {"data": _stacked(columns, models)}
+    return replace(
+        result, **values, gradient_names=names, gradients=grads if names else {},
+        suspension=tuple(susp), profile=tuple(prof),
+    )  # fmt: skip
+
+
+def _stacked(columns: dict, models) -> dict:
+    """The value arrays (M, S, P) from the columns of each model (``columns[model]``)."""
+    return {c: np.stack([columns[m][c] for m in models]) for c in columns[models[0]]}

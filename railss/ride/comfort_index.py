@@ -35,9 +35,9 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from ..active.actuator_columns import ActuatorColumns, actuator_block
 from ..active.closedloop import closed_loop_of
 from ..active.loopbatch import loop_covariance_batch
-from ..active.loopcov import actuator_rows
 from ..active.schedule import ScheduledController, controller_at, controller_groups
 from ..covariance.batched import covariances, rowwise_product
 from ..covariance.profile import point_variances
@@ -54,8 +54,8 @@ from ..track.standard import track_spectrum
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .comfort_gradient import with_design
-from .comfort_result import COMFORT_COLUMNS, ComfortResult, ComfortRow
-from .comfort_result import _data_frame as _data_frame  # railss.studies.result uses it
+from .comfort_result import COMFORT_COLUMNS, ComfortResult, ComfortRow, join_results
+from .comfort_row import _data_frame as _data_frame  # railss.studies.result uses it
 
 __all__ = [
     "COMFORT_COLUMNS",
@@ -209,30 +209,28 @@ def _point_variances(
     return var
 
 
-def _index_rows(
-    model: str,
-    speeds: Sequence[float],
-    points: Sequence[tuple[str, float]],
-    var: dict[str, np.ndarray],
-    standard: str,
-    names: Sequence[str],
-    duration: float | None,
-) -> list[ComfortRow]:
-    """The rows of one model from the variances of each weighting (``var[weighting]``)."""
+def _index_columns(
+    var: dict[str, np.ndarray], standard: str, names: Sequence[str], duration: float | None
+) -> dict[str, np.ndarray]:
+    """The value columns of one model from the variances of each weighting (``var[weighting]``).
+
+    Returns
+    -------
+    dict of str to ndarray, shape (len(speeds), P)
+        ``N_MV`` (eq. 29), ``a_w_rms``, then the column of each other index.
+    """
     sigma = {w: np.sqrt(v) for w, v in var.items()}
-    extra = [n for n in names if n != "nmv"]
-    values = {n: INDICES[n].value(sigma[INDICES[n].weighting], duration) for n in extra}
-    # Python floats by tolist(): one conversion per array, not one per entry
-    N, a_w = n_mv(var[standard]).tolist(), sigma[standard].tolist()
-    values = {n: values[n].tolist() for n in extra}
-    at = [(label, float(xm)) for label, xm in points]
-    rows = []
-    for i, v in enumerate(speeds):
-        Ni, ai = N[i], a_w[i]
-        for p, (label, xm) in enumerate(at):
-            ix = {n: values[n][i][p] for n in extra} if extra else {}
-            rows.append(ComfortRow(v, model, label, xm, Ni[p], ai[p], ix))
-    return rows
+    out = {"N_MV": n_mv(var[standard]), "a_w_rms": sigma[standard]}
+    for n in names:
+        if n != "nmv":
+            out[INDICES[n].column] = INDICES[n].value(sigma[INDICES[n].weighting], duration)
+    return out
+
+
+def _result(speeds, models, points, columns, method, A, names, duration, actuators=None):
+    """The :class:`ComfortResult` of the value columns of each model (``columns[model]``)."""
+    data = {c: np.stack([columns[m][c] for m in models]) for c in columns[models[0]]}
+    return ComfortResult(speeds, models, points, data, method, A, names, duration, actuators)
 
 
 def comfort(
@@ -343,9 +341,10 @@ def comfort(
             # the values from the variances the gradients are computed with: computed once
 
             def rows_of(model, var):
-                return _index_rows(model, speeds, points, var, standard, names, duration)
+                return _index_columns(var, standard, names, duration)
 
-            empty = ComfortResult((), method, A, names, duration)
+            at = tuple((label, float(xm)) for label, xm in points)  # no value arrays yet
+            empty = ComfortResult._of_arrays(speeds, models, at, {}, method, A, names, duration)
             return with_design(empty, vehicle, models, speeds, points, spec, standard, *design,
                                rows_of=rows_of)  # fmt: skip
         if controller is not None:
@@ -368,10 +367,9 @@ def comfort(
         work = [(m, v) for m in models for v in speeds]
         options = (vehicle, at, x, spec, method, standard, names, duration)
         chunks = engine.map(_comfort_chunk, work, args=(options,), desc="comfort")
-        rows = tuple(itertools.chain.from_iterable(chunks))
-        return ComfortResult(rows, method, A, names, duration)
+        return join_results(list(itertools.chain.from_iterable(chunks)))
     xs = np.array([p[1] for p in points])
-    rows = []
+    columns = {}
     for model in models:
         pm = prepare(vehicle, model)
         phi = pm.shapes(xs)
@@ -379,8 +377,8 @@ def comfort(
             w: _point_variances(spectral_of(pm, w), speeds, phi, spec, method)
             for w in _weightings(standard, names)
         }
-        rows += _index_rows(model, speeds, points, var, standard, names, duration)
-    return ComfortResult(tuple(rows), method, A, names, duration)
+        columns[model] = _index_columns(var, standard, names, duration)
+    return _result(speeds, models, points, columns, method, A, names, duration)
 
 
 def _comfort_closed_loop(
@@ -391,14 +389,14 @@ def _comfort_closed_loop(
     A schedule closes the loop at each speed with its controller (speeds that
     share one are computed together); the rows keep the order of ``speeds``.
     """
-    xs, V, rows, actuators = np.array([p[1] for p in points]), np.array(speeds) / 3.6, [], []
+    xs, V, columns, blocks = np.array([p[1] for p in points]), np.array(speeds) / 3.6, {}, []
     groups = controller_groups(K, speeds, act)
     for model in models:
         pm = prepare(vehicle, model)
         phi = pm.shapes(xs)
         form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1)
         var = {}
-        by_speed: list = [None] * len(speeds)
+        found: list = []  # (speed indices, actuator names, force, stroke, power) per group
         for w in _weightings(standard, names):
             var[w] = np.empty((len(speeds), len(phi)))
             for Kv, idx in groups:
@@ -406,24 +404,41 @@ def _comfort_closed_loop(
                 S, aux = loop_covariance_batch(cl, V[idx], spec, method)  # its speeds at once
                 var[w][idx] = rowwise_product(S.reshape(len(idx), -1), form.T)
                 if w == standard:
-                    f = len(cl.actuators)
-                    found = actuator_rows(cl, [speeds[i] for i in idx], aux)
-                    for n, i in enumerate(idx):
-                        by_speed[i] = found[n * f : (n + 1) * f]
-        rows += _index_rows(model, speeds, points, var, standard, names, dur)
-        actuators += [r for group in by_speed for r in group]
-    return ComfortResult(tuple(rows), method, track_A(spec), names, dur, tuple(actuators))
+                    found.append((idx, tuple(cl.actuators), *actuator_block(cl, aux)))
+        columns[model] = _index_columns(var, standard, names, dur)
+        blocks += _actuator_blocks(model, speeds, found)
+    table = ActuatorColumns.from_blocks(blocks)
+    return _result(speeds, models, points, columns, method, track_A(spec), names, dur, table)
 
 
-def _comfort_chunk(options: tuple, work: Sequence[tuple[str, float]]) -> list[ComfortRow]:
-    """The rows of :func:`comfort` for a chunk of (model, speed) pairs, serially."""
+def _actuator_blocks(model: str, speeds: Sequence[float], found: list) -> list[tuple]:
+    """The actuator blocks of one model in the order of ``speeds`` (a schedule's groups merged)."""
+    if len(found) == 1:
+        idx, acts, *values = found[0]
+        return [(model, [speeds[i] for i in idx], acts, *values)]
+    if len({acts for _, acts, *_ in found}) == 1:  # one set of actuators: one block
+        acts, shape = found[0][1], (len(speeds), len(found[0][1]))
+        values = [np.empty(shape) for _ in range(3)]
+        for idx, _, *vals in found:
+            for into, v in zip(values, vals, strict=True):
+                into[idx] = v
+        return [(model, speeds, acts, *values)]
+    by_speed: list = [None] * len(speeds)  # another set of actuators per group: a block per speed
+    for idx, acts, *vals in found:
+        for n, i in enumerate(idx):
+            by_speed[i] = (model, [speeds[i]], acts, *(v[n : n + 1] for v in vals))
+    return by_speed
+
+
+def _comfort_chunk(options: tuple, work: Sequence[tuple[str, float]]) -> list[ComfortResult]:
+    """The results of :func:`comfort` for a chunk of (model, speed) pairs, serially, by model."""
     vehicle, at, x, spec, method, standard, names, duration = options
-    rows: list[ComfortRow] = []
+    parts: list[ComfortResult] = []
     for model, group in itertools.groupby(work, key=lambda pair: pair[0]):
         speeds = [v for _, v in group]
         result = comfort(
             vehicle, speeds, models=model, at=at, x=x, track=spec, method=method,
             standard=standard, index=names, duration=duration,
         )  # fmt: skip
-        rows.extend(result.rows)
-    return rows
+        parts.append(result)
+    return parts

@@ -1,155 +1,63 @@
-"""Result objects of the comfort indices: rows per (speed, model, point) and profiles along x.
+"""The result of :func:`railss.comfort`: arrays per (model, speed, point), rows made on demand.
 
-:func:`railss.ride.comfort_index.comfort` returns a :class:`ComfortResult` of
-:class:`ComfortRow` and :func:`railss.ride.comfort_index.comfort_profile` a
-:class:`~railss.ride.profile_result.ProfileResult`.  Every row carries N_MV (eq. 29) and the r.m.s.
-of the
-Wa·Wb-weighted acceleration; the other comfort indices of
-:data:`railss.standards.indices.INDICES` that were asked for are in ``indices``, keyed by
-the index name, and appear in tables and dicts under their column names
-(``Wz``, ``a_w_iso2631_1``, ``a_w_iso2631_4``, ``VDV``).
+:func:`railss.ride.comfort_index.comfort` returns a :class:`ComfortResult` that
+holds its values as arrays (the way python-control keeps a frequency or time
+response): one array of shape (n_models, n_speeds, n_points) per column,
+N_MV (eq. 29), the r.m.s. of the Wa·Wb-weighted acceleration and each other
+comfort index of :data:`railss.standards.indices.INDICES` that was asked for,
+under its column name (``Wz``, ``a_w_iso2631_1``, ``a_w_iso2631_4``, ``VDV``);
+with gradients, one array of shape (n_parameters, n_models, n_speeds,
+n_points) per column.  The :class:`~railss.ride.comfort_row.ComfortRow` views
+(``result.rows``, iteration, ``result[i]``, :meth:`ComfortResult.select`,
+:meth:`ComfortResult.critical`) are made from the arrays when asked for;
+:meth:`ComfortResult.to_dict`, :meth:`ComfortResult.to_pandas` and
+:meth:`ComfortResult.table` read the arrays directly
+(:mod:`railss.ride.comfort_table`).
+:func:`railss.ride.comfort_index.comfort_profile` returns a
+:class:`~railss.ride.profile_result.ProfileResult`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
-from ..active.loopcov import ActuatorRow, actuator_table
+from ..active.actuator_columns import ActuatorColumns
+from ..active.loopcov import ActuatorRow
 from ..errors import InputError
-from ..standards.indices import INDICES, row_value
-from .suspension_result import ProfileMaxRow, SuspensionRow, profile_lines, suspension_table
+from .comfort_row import COMFORT_COLUMNS, ComfortRow, _column, _extra
+from .comfort_row import _data_frame as _data_frame  # railss.ride.profile_result uses it
+from .comfort_table import comfort_records, comfort_text, flat_columns, gradient_frame
+from .suspension_result import ProfileMaxRow, SuspensionRow
 
-__all__ = ["COMFORT_COLUMNS", "ComfortResult", "ComfortRow"]
-
-COMFORT_COLUMNS = ("speed_kmh", "model", "point", "x_m", "N_MV", "a_w_rms")
-"""Columns of :meth:`ComfortResult.to_pandas` for N_MV alone (the other indices follow)."""
-
-
-def _data_frame(records: list[dict[str, object]], columns: Sequence[str]):
-    """A :class:`pandas.DataFrame` of ``records``; pandas is imported here, on first use."""
-    try:
-        import pandas as pd
-    except ImportError:
-        raise InputError("to_pandas", "pandas", "needs pandas installed") from None
-    return pd.DataFrame(records, columns=list(columns))
+__all__ = ["COMFORT_COLUMNS", "ComfortResult", "ComfortRow", "join_results"]
 
 
-def _flat(d: dict) -> dict:
-    """A row's dict with its gradients as columns ``dN_MV/d<p>`` (``d<name>/d<p>``)."""
-    out = {k: v for k, v in d.items() if not k.startswith("gradient")}
-    for key, grad in d.items():
-        if key.startswith("gradient"):
-            of = key[len("gradient_") :] or next(k for k in ("rms", "N_max", "N_MV") if k in d)
-            out.update({f"d{of}/d{p}": g for p, g in grad.items()})
-    return out
+def _readonly(a) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.flags.writeable = False
+    return a
 
 
-def _extra(indices: Sequence[str]) -> list[str]:
-    """The indices other than ``nmv`` (whose value is the N_MV field), in order."""
-    return [name for name in indices if name != "nmv"]
-
-
-def _column(name: str) -> str:
-    return INDICES[name].column
-
-
-def _actuator_lines(rows, suspension=(), profile=()) -> list[str]:
-    out = ["", actuator_table(rows)] if rows else []
-    out += ["", suspension_table(suspension)] if suspension else []
-    return out + (["", profile_lines(profile)] if profile else [])
-
-
-@dataclass(frozen=True)
-class ComfortRow:
-    """N_MV, and any other comfort index asked for, at one (speed, model, point).
-
-    Parameters
-    ----------
-    speed_kmh : float
-        Running speed, km/h.
-    model : str
-        ``flexible`` or ``rigid``.
-    point : str
-        ``front``, ``centre``, ``rear`` or ``x=<value>``.
-    x_m : float
-        Distance from the front end of the carbody, m.
-    N_MV : float
-        Comfort index of eq. (29) (Gaussian definition).
-    a_w_rms : float
-        r.m.s. of the Wa·Wb-weighted vertical acceleration, m/s².
-    indices : dict of str to float
-        The other indices asked for, by name (``sperling``, ``iso2631-1``,
-        ``iso2631-4``, ``vdv``; :data:`railss.standards.indices.INDICES`); empty for
-        N_MV alone.
-    gradient : dict of str to float
-        dN_MV/dp per named parameter, SI per unit of the parameter
-        (``comfort(..., gradient=[...])``); empty otherwise.
-    index_gradient : dict of str to dict
-        The same for each other index, by index name.
-    """
-
-    speed_kmh: float
-    model: str
-    point: str
-    x_m: float
-    N_MV: float
-    a_w_rms: float
-    indices: dict[str, float] = field(default_factory=dict, hash=False)
-    gradient: dict[str, float] = field(default_factory=dict, hash=False)
-    index_gradient: dict[str, dict[str, float]] = field(default_factory=dict, hash=False)
-
-    def value(self, index: str = "nmv") -> float:
-        """The value of one comfort index in this row.
-
-        Parameters
-        ----------
-        index : str
-            ``nmv`` (the N_MV field) or a name in :attr:`indices`.
-
-        Returns
-        -------
-        float
-            The index value (its unit is ``INDICES[index].unit``).
-        """
-        return row_value(self.N_MV, self.indices, index)
-
-    def to_dict(self) -> dict[str, object]:
-        """The row as a JSON-ready dict.
-
-        Returns
-        -------
-        dict
-            ``speed_kmh``, ``model``, ``point``, ``x_m``, ``N_MV``, ``a_w_rms``,
-            then one entry per other index under its column name (``Wz``, ...).
-        """
-        out: dict[str, object] = {
-            "speed_kmh": self.speed_kmh,
-            "model": self.model,
-            "point": self.point,
-            "x_m": self.x_m,
-            "N_MV": self.N_MV,
-            "a_w_rms": self.a_w_rms,
-        }
-        for name, val in self.indices.items():
-            out[_column(name)] = val
-        if self.gradient:
-            out["gradient"] = dict(self.gradient)
-        for name, grad in self.index_gradient.items():
-            out[f"gradient_{_column(name)}"] = dict(grad)
-        return out
-
-
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ComfortResult:
-    """Comfort indices per (speed, model, point), in that nesting order.
+    """Comfort indices per (model, speed, point), held as arrays; rows made on demand.
 
     Parameters
     ----------
-    rows : tuple of ComfortRow
-        The rows, models outermost, then speeds, then points.
+    speeds_kmh : ndarray, shape (S,)
+        The running speeds, km/h.
+    models : tuple of str
+        The carbody models (``flexible``, ``rigid``), M of them.
+    points : tuple of (str, float)
+        Label and distance from the front end (m) of each of the P points.
+    data : mapping of str to ndarray
+        The value columns by column name, each of shape (M, S, P): ``N_MV``
+        (eq. 29), ``a_w_rms`` (m/s²) and the column of each other index of
+        ``indices`` (``Wz``, ...).
     method : str
         How the variances were computed (see :func:`railss.ride.comfort_index.comfort`).
     track_A : float
@@ -158,31 +66,125 @@ class ComfortResult:
         The comfort indices asked for (names of :data:`railss.standards.indices.INDICES`).
     duration : float or None
         Run length T of the vibration dose value, s (None without ``vdv``).
-    actuators : tuple of ActuatorRow
+    actuator_columns : ActuatorColumns, optional
         With a controller in the loop, force, stroke and mean power of each
-        actuator per (model, speed) (:class:`railss.active.loopcov.ActuatorRow`).
+        actuator per (model, speed) (:class:`railss.active.actuator_columns.ActuatorColumns`;
+        its rows are :attr:`actuators`).
+    gradient_names : tuple of str
+        The parameters of the gradients (``comfort(..., gradient=[...])``), q of them.
+    gradients : mapping of str to ndarray
+        With ``gradient_names``, the derivative of each value column but
+        ``a_w_rms``, shape (q, M, S, P).
     suspension : tuple of SuspensionRow
         With ``suspension=True``, the r.m.s. of the suspension outputs per
         (model, speed) (:class:`railss.ride.suspension_result.SuspensionRow`).
     profile : tuple of ProfileMaxRow
         With ``profile=True``, the maximum of N_MV along the carbody per
         (model, speed) (:class:`railss.ride.suspension_result.ProfileMaxRow`).
+
+    Notes
+    -----
+    The rows are in the order models outermost, then speeds, then points:
+    row ``i`` is the entry ``numpy.unravel_index(i, result.shape)`` of the arrays.
     """
 
-    rows: tuple[ComfortRow, ...]
+    speeds_kmh: np.ndarray
+    models: tuple[str, ...]
+    points: tuple[tuple[str, float], ...]
+    data: Mapping[str, np.ndarray]
     method: str
     track_A: float
     indices: tuple[str, ...] = ("nmv",)
     duration: float | None = None
-    actuators: tuple[ActuatorRow, ...] = ()
+    actuator_columns: ActuatorColumns | None = None
+    gradient_names: tuple[str, ...] = ()
+    gradients: Mapping[str, np.ndarray] = field(default_factory=dict)
     suspension: tuple[SuspensionRow, ...] = ()
     profile: tuple[ProfileMaxRow, ...] = ()
 
+    def __post_init__(self) -> None:
+        speeds = _readonly(np.asarray(self.speeds_kmh, dtype=float).reshape(-1))
+        points = tuple((str(label), float(x)) for label, x in self.points)
+        shape = (len(self.models), len(speeds), len(points))
+        need = ("N_MV", "a_w_rms", *(_column(n) for n in _extra(self.indices)))
+        if set(self.data) != set(need):
+            raise InputError("data", sorted(self.data), f"must hold the columns {', '.join(need)}")
+        data = {c: _readonly(self.data[c]) for c in need}
+        names = tuple(self.gradient_names)
+        grads = {c: _readonly(self.gradients[c]) for c in need if c in self.gradients}
+        checks = [("data", c, a, shape) for c, a in data.items()]
+        checks += [("gradients", c, a, (len(names), *shape)) for c, a in grads.items()]
+        for what, c, a, want in checks:
+            if a.shape != want:
+                raise InputError(what, c, f"must be an array of shape {want}")
+        if names and set(grads) != set(need) - {"a_w_rms"}:
+            raise InputError("gradients", sorted(grads), "must hold each value column's gradient")
+        for key, value in (("speeds_kmh", speeds), ("models", tuple(self.models))):
+            object.__setattr__(self, key, value)
+        object.__setattr__(self, "points", points)
+        object.__setattr__(self, "data", data)
+        object.__setattr__(self, "gradient_names", names)
+        object.__setattr__(self, "gradients", grads if names else {})
+        object.__setattr__(self, "suspension", tuple(self.suspension))
+        object.__setattr__(self, "profile", tuple(self.profile))
+
+    def __reduce__(self):
+        fields = (self.speeds_kmh, self.models, self.points, self.data, self.method)
+        fields += (self.track_A, self.indices, self.duration, self.actuator_columns)
+        fields += (self.gradient_names, self.gradients, self.suspension, self.profile)
+        return (type(self), fields)
+
+    def _key(self) -> tuple:
+        return (
+            self.rows, self.method, self.track_A, self.indices, self.duration,
+            self.actuators, self.suspension, self.profile,
+        )  # fmt: skip
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ComfortResult):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """(number of models, of speeds, of points): the shape of the value arrays."""
+        return len(self.models), len(self.speeds_kmh), len(self.points)
+
     def __len__(self) -> int:
-        return len(self.rows)
+        M, S, P = self.shape
+        return M * S * P
 
     def __iter__(self):
         return iter(self.rows)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice) or "rows" in self.__dict__:
+            return self.rows[i]
+        n = len(self)
+        k = int(i) + n if int(i) < 0 else int(i)
+        if not 0 <= k < n:
+            raise IndexError(f"row index {i} out of range for {n} rows")
+        return self._row(k)
+
+    def _row(self, k: int) -> ComfortRow:
+        """Row ``k`` alone, from the arrays."""
+        m, s, p = (int(j) for j in np.unravel_index(k, self.shape))
+        at = {c: a[m, s, p].item() for c, a in self.data.items()}
+        label, xm = self.points[p]
+        extra = _extra(self.indices)
+        ix = {n: at[_column(n)] for n in extra}
+        fields = (self.speeds_kmh[s].item(), self.models[m], label, xm, at["N_MV"], at["a_w_rms"])
+        names, grads = self.gradient_names, self.gradients
+        if not names:
+            return ComfortRow(*fields, ix)
+        grad = dict(zip(names, grads["N_MV"][:, m, s, p].tolist(), strict=True))
+        other = {
+            n: dict(zip(names, grads[_column(n)][:, m, s, p].tolist(), strict=True)) for n in extra
+        }
+        return ComfortRow(*fields, ix, grad, other)
 
     def _check(self, index: str) -> str:
         if index != "nmv" and index not in self.indices:
@@ -200,6 +202,57 @@ class ComfortResult:
             :data:`COMFORT_COLUMNS`, then the column of each other index.
         """
         return COMFORT_COLUMNS + tuple(_column(n) for n in _extra(self.indices))
+
+    def array(self, index: str = "nmv") -> np.ndarray:
+        """The values of one comfort index as an array over (model, speed, point).
+
+        Parameters
+        ----------
+        index : str
+            ``nmv`` (default), another index of :attr:`indices`, or ``a_w_rms``.
+
+        Returns
+        -------
+        ndarray, shape (M, S, P)
+            Read-only.
+        """
+        if index == "a_w_rms":
+            return self.data["a_w_rms"]
+        return self.data[_column(self._check(index))]
+
+    @cached_property
+    def _flat(self) -> dict[str, list]:
+        """Every column (and gradient) as one list over the rows (Python scalars, row order)."""
+        return flat_columns(self)
+
+    @cached_property
+    def rows(self) -> tuple[ComfortRow, ...]:
+        """One :class:`ComfortRow` per (model, speed, point), models outermost, then speeds."""
+        flat = self._flat
+        base = zip(*(flat[c] for c in COMFORT_COLUMNS), strict=True)
+        extra, names = _extra(self.indices), self.gradient_names
+        if not extra and not names:
+            return tuple(ComfortRow(*b) for b in base)
+        ix = zip(*(flat[_column(n)] for n in extra), strict=True) if extra else None
+        if not names:
+            return tuple(ComfortRow(*b, dict(zip(extra, next(ix), strict=True))) for b in base)
+        g = {c: flat[f"gradient:{c}"] for c in ("N_MV", *(_column(n) for n in extra))}
+        rows = []
+        for k, b in enumerate(base):
+            ixk = dict(zip(extra, next(ix), strict=True)) if extra else {}
+            grad = dict(zip(names, g["N_MV"][k], strict=True))
+            other = {n: dict(zip(names, g[_column(n)][k], strict=True)) for n in extra}
+            rows.append(ComfortRow(*b, ixk, grad, other))
+        return tuple(rows)
+
+    @cached_property
+    def actuators(self) -> tuple[ActuatorRow, ...]:
+        """With a controller in the loop, force, stroke and mean power of each actuator.
+
+        One :class:`railss.active.loopcov.ActuatorRow` per (model, speed,
+        actuator), models outermost; empty without a controller.
+        """
+        return () if self.actuator_columns is None else self.actuator_columns.rows()
 
     def select(self, *, model: str | None = None, point: str | None = None) -> list[ComfortRow]:
         """Rows matching a model and/or a point label.
@@ -239,9 +292,29 @@ class ComfortResult:
         speeds_kmh, values : ndarray
             The speeds (km/h) and the index of the matching rows.
         """
-        index = self._check(index)
-        rows = self.select(model=model, point=point)
-        return np.array([r.speed_kmh for r in rows]), np.array([r.value(index) for r in rows])
+        a = self.array(self._check(index))
+        mi = [i for i, m in enumerate(self.models) if m == model]
+        pi = [j for j, (label, _) in enumerate(self.points) if label == point]
+        sel = a[mi][:, :, pi]
+        speeds = np.broadcast_to(self.speeds_kmh[None, :, None], sel.shape)
+        return speeds.ravel().astype(float), sel.ravel().astype(float)
+
+    def _critical_flat(self, index: str) -> list[int]:
+        """Row numbers of the critical point of each (model, speed), by one index."""
+        M, S, P = self.shape
+        if len(set(self.speeds_kmh.tolist())) < S:  # a speed twice: one entry for both
+            best: dict[tuple[str, float], int] = {}
+            rows = self.rows
+            for k, r in enumerate(rows):
+                key = (r.model, r.speed_kmh)
+                if key not in best or r.value(index) > rows[best[key]].value(index):
+                    best[key] = k
+            return list(best.values())
+        a = self.array(index).reshape(M * S, P)
+        nan = np.isnan(a)
+        k = np.argmax(np.where(nan, -np.inf, a), axis=1)  # the first of equal maxima
+        k[nan[:, 0]] = 0  # nothing is larger than a NaN in the first place
+        return (np.arange(M * S) * P + k).tolist()
 
     def critical(self, index: str = "nmv") -> list[ComfortRow]:
         """The critical point (largest value of an index) of each (model, speed).
@@ -259,13 +332,7 @@ class ComfortResult:
         list of ComfortRow
             One row per (model, speed), in order.
         """
-        index = self._check(index)
-        best: dict[tuple[str, float], ComfortRow] = {}
-        for r in self.rows:
-            key = (r.model, r.speed_kmh)
-            if key not in best or r.value(index) > best[key].value(index):
-                best[key] = r
-        return list(best.values())
+        return [self[k] for k in self._critical_flat(self._check(index))]
 
     def to_dict(self) -> dict[str, list[dict[str, object]]]:
         """The result as a JSON-ready dict.
@@ -274,9 +341,10 @@ class ComfortResult:
         -------
         dict
             ``{"results": [...]}``, one :meth:`ComfortRow.to_dict` per row;
-            with a controller also ``"actuators"`` (:meth:`ActuatorRow.to_dict`).
+            with a controller also ``"actuators"`` (:meth:`ActuatorRow.to_dict`),
+            and ``"suspension"`` and ``"profile"`` when asked for.
         """
-        out = {"results": [r.to_dict() for r in self.rows]}
+        out: dict[str, list[dict[str, object]]] = {"results": comfort_records(self)}
         for key in ("actuators", "suspension", "profile"):
             if getattr(self, key):
                 out[key] = [r.to_dict() for r in getattr(self, key)]
@@ -303,15 +371,9 @@ class ComfortResult:
         InputError
             When pandas is not installed.
         """
-        if table in ("suspension", "profile"):
-            rows = getattr(self, table)
-            records = [_flat(r.to_dict()) for r in rows]
-            return _data_frame(records, list(records[0]) if records else [])
-        if table != "comfort":
+        if table not in ("comfort", "suspension", "profile"):
             raise InputError("table", table, "must be comfort, suspension or profile")
-        records = [_flat(r.to_dict()) for r in self.rows]
-        extra = [k for k in (records[0] if records else {}) if k.startswith("d")]
-        return _data_frame(records, [*self.columns, *extra])
+        return gradient_frame(self, table)
 
     def table(self) -> str:
         """A readable table; ``*`` marks the critical point of each (model, speed).
@@ -324,35 +386,7 @@ class ComfortResult:
         str
             One line per row, a header and a legend.
         """
-        extra = _extra(self.indices)
-        crit = {n: {id(r) for r in self.critical(n)} for n in ["nmv", *extra]}
-        widths = {n: max(9, len(_column(n)) + 1) for n in extra}
-        head = (
-            f"{'speed [km/h]':>12}  {'model':<8}  {'point':<10}  {'x [m]':>7}  "
-            f"{'a_w rms [m/s2]':>14}  {'N_MV':>7}"
-        )
-        lines = [head + "".join(f"  {_column(n):>{widths[n]}}" for n in extra)]
-        for r in self.rows:
-            line = (
-                f"{r.speed_kmh:12.6g}  {r.model:<8}  {r.point:<10}  {r.x_m:7.3f}  "
-                f"{r.a_w_rms:14.5f}  {r.N_MV:7.4f}"
-            )
-            if not extra:  # N_MV alone: the mark follows the row
-                lines.append(line + ("  *" if id(r) in crit["nmv"] else ""))
-                continue
-            line += "*" if id(r) in crit["nmv"] else " "
-            for n in extra:
-                line += f" {r.indices[n]:{widths[n]}.4f}{'*' if id(r) in crit[n] else ' '}"
-            lines.append(line.rstrip())
-        if not extra:
-            lines.append("* critical point (largest N_MV) of each model and speed")
-            return "\n".join(lines + _actuator_lines(self.actuators, self.suspension, self.profile))
-        lines.append("* critical point (largest value of the column) of each model and speed")
-        units = ", ".join(f"{_column(n)} in {INDICES[n].unit}" for n in extra if INDICES[n].unit)
-        if units:
-            vdv = f"; VDV over T = {self.duration:g} s" if "vdv" in self.indices else ""
-            lines.append(f"({units}{vdv})")
-        return "\n".join(lines + _actuator_lines(self.actuators, self.suspension, self.profile))
+        return comfort_text(self)
 
     __str__ = table
 
@@ -372,3 +406,33 @@ class ComfortResult:
         from ..plots.comfort import plot_comfort
 
         return plot_comfort(self, ax=ax)
+
+
+def join_results(parts: Sequence[ComfortResult]) -> ComfortResult:
+    """One result from parts that split the (model, speed) pairs of one call in order.
+
+    Parameters
+    ----------
+    parts : sequence of ComfortResult
+        Results of one vehicle, points and options without gradients, each
+        for consecutive (model, speed) pairs of the pairs ``[(m, v) for m in
+        models for v in speeds]`` (the chunks of an engine), in order.
+
+    Returns
+    -------
+    ComfortResult
+        The result of the whole call, models outermost.
+    """
+    first = parts[0]
+    by_model: dict[str, list[tuple[ComfortResult, int]]] = {}
+    for part in parts:
+        for i, m in enumerate(part.models):
+            by_model.setdefault(m, []).append((part, i))
+    models = tuple(by_model)
+    speeds = np.concatenate([p.speeds_kmh for p, _ in by_model[models[0]]])
+    data = {
+        name: np.stack([np.concatenate([p.data[name][i] for p, i in by_model[m]]) for m in models])
+        for name in first.data
+    }
+    fields = (first.method, first.track_A, first.indices, first.duration)
+    return ComfortResult(speeds, models, first.points, data, *fields)
