@@ -1,6 +1,6 @@
 """Benchmark of closed-loop comfort: passive, static skyhook, a 20-state controller, the integral.
 
-Run: ``python benchmarks/closedloop.py``.  Prints, per (speed, model), the cost
+Run: ``python benchmarks/closedloop.py [--rows]``.  Prints, per (speed, model), the cost
 of ``railss.comfort`` (three points, 200 speeds from 1 to 500 km/h) for the
 passive vehicle and with two controllers in the loop, side by side in one run
 and with the ratios to the passive cost, on two footings:
@@ -12,6 +12,9 @@ and with the ratios to the passive cost, on two footings:
     the closed loop built in the call (its cache cleared: wiring, plant,
     eigen-decomposition, residues and tables).
 
+Then, at 1000 speeds, the columnar result (arrays, rows made on demand)
+against the former row-by-row result (tests/rowwise_reference.py, a frozen
+copy of that code fed by the same covariances), both timed in this run.
 Then the covariance alone (``covariance_batch`` against ``loop_covariance_batch``,
 footing a, no rows), and the direct frequency integral at two speeds against
 the one-speed covariance.  Nothing is asserted.  Times are CPU seconds of this
@@ -25,10 +28,14 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # before numpy is imported
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import sys
 import time
 
 import control as ct
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+from rowwise_reference import rowwise_comfort  # the former rows
 
 from railss.active.closedloop import closed_loop
 from railss.active.loopbatch import loop_covariance_batch
@@ -101,6 +108,27 @@ def side_by_side(fns: dict, n: int, rounds: int = 15) -> dict[str, float]:
     return {name: t / n for name, t in best.items()}
 
 
+def columnar_side_by_side(v, ks, n: int = 1000) -> None:
+    """The columnar ``comfort`` against the former rows at ``n`` speeds, footing (a)."""
+    speeds = np.linspace(1, 500, n)
+    print(f"result rows at {n} speeds, footing (a), CPU us per (speed, model):")
+    print("  model     controller            covariance | former rows | columnar (ratio)")
+    for model in ("flexible", "rigid"):
+        for name, K in ks.items():
+            comfort(v, speeds, models=model, controller=K)
+            cl = closed_loop(v, model, K)
+            fns = {
+                "cov": lambda cl=cl: loop_covariance_batch(cl, speeds / 3.6, A),
+                "old": lambda m=model, K=K: rowwise_comfort(
+                    speeds, models=m, controller=K, track=A, vehicle=v
+                ),
+                "new": lambda m=model, K=K: comfort(v, speeds, models=m, controller=K, track=A),
+            }
+            t = {k: x * 1e6 for k, x in side_by_side(fns, n, rounds=7).items()}
+            print(f"  {model:8s}  {name:20s} {t['cov']:10.2f} | {t['old']:11.2f} | "
+                  f"{t['new']:8.2f} ({t['old'] / t['new']:4.2f}x)")  # fmt: skip
+
+
 def main() -> None:
     v = Vehicle()
     speeds = np.linspace(1, 500, 200)
@@ -111,6 +139,9 @@ def main() -> None:
         for K in ks.values():
             comfort(v, speeds, models=model, controller=K)
 
+    columnar_side_by_side(v, ks)
+    if "--rows" in sys.argv:  # this table alone
+        return
     print(f"railss.comfort, 3 points, {n} speeds 1-500 km/h, CPU time per (speed, model):")
     print("(a) prepared once (passive decomposition cached, closed loop cached):")
     for model in ("flexible", "rigid"):

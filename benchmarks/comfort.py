@@ -1,6 +1,10 @@
 """Benchmark of the comfort index: batched speeds, vehicle preparation, profile maximum, CLI.
 
 Run: ``python benchmarks/comfort.py [--base DIR]``.  Prints its figures; nothing is asserted.
+The first table puts the columnar result (arrays, rows made on demand) next to
+the former row-by-row result (tests/rowwise_reference.py, a frozen copy of
+that code fed by the same covariances), both timed in this run, with the
+covariance alone beside them.
 With ``--base DIR`` (a checkout of an earlier commit, e.g.
 ``git worktree add --detach /tmp/base main~3``) the first table puts
 ``railss.comfort`` of that checkout next to this one's, both timed in this run
@@ -28,6 +32,9 @@ import time
 
 import numpy as np
 from scipy.optimize import minimize_scalar
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+from rowwise_reference import rowwise_comfort  # the former rows
 
 from railss.covariance.batched import covariance_batch
 from railss.covariance.integral import covariance_integral
@@ -131,10 +138,42 @@ def side_by_side(base: str, rounds: int = 3) -> None:
               f"{old[key] / new[key]:5.2f}x")  # fmt: skip
 
 
+def in_turns(fns: dict, rounds: int = 9) -> dict[str, float]:
+    """Best CPU time of each function, taken in turn in each round (load changes hit all)."""
+    best = dict.fromkeys(fns, float("inf"))
+    for _ in range(rounds):
+        for name, fn in fns.items():
+            best[name] = min(best[name], cpu(fn, repeat=1))
+    return best
+
+
+def columnar_side_by_side(n: int = 1000) -> None:
+    """The columnar ``comfort`` against the former rows at ``n`` speeds, us per (speed, model)."""
+    v, speeds = Vehicle(), np.linspace(1.0, 500.0, n)
+    print(f"comfort(), 3 points, {n} speeds, us per (speed, model), CPU time:")
+    print("  model     covariance | former rows | columnar (ratio) | columnar + to_dict()")
+    for model in ("flexible", "rigid"):
+        sm = spectral_model(v, model, "en12299")
+        comfort(v, speeds, models=model)
+        fns = {
+            "cov": lambda sm=sm: covariance_batch(sm, speeds / 3.6, A),
+            "old": lambda m=model: rowwise_comfort(speeds, models=m, track=A, vehicle=v),
+            "new": lambda m=model: comfort(v, speeds, models=m, track=A),
+            "dict": lambda m=model: comfort(v, speeds, models=m, track=A).to_dict(),
+        }
+        t = {k: x / n * 1e6 for k, x in in_turns(fns).items()}
+        print(f"  {model:8s} {t['cov']:10.2f} | {t['old']:11.2f} | {t['new']:8.2f} "
+              f"({t['old'] / t['new']:4.2f}x) | {t['dict']:8.2f}")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base", help="a checkout of the earlier code to time side by side")
+    parser.add_argument("--rows", action="store_true", help="the first table only")
     args = parser.parse_args()
+    columnar_side_by_side()
+    if args.rows:
+        return
     if args.base:
         side_by_side(args.base)
     v = Vehicle()
