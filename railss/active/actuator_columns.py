@@ -12,29 +12,23 @@ other speeds: each entry names its own actuator.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
-from .closedloop import ClosedLoop
 from .loopcov import ActuatorRow
 from .plant import SECONDARY_ACTUATORS
 
 __all__ = ["ActuatorColumns", "actuator_block"]
 
 
-def _readonly(a) -> np.ndarray:
-    a = np.array(a)
-    a.flags.writeable = False
-    return a
-
-
-def actuator_block(cl: ClosedLoop, aux: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def actuator_block(names: Sequence[str], aux: np.ndarray) -> tuple[np.ndarray, ...]:
     """Force, stroke and power of each actuator at each speed, as ``actuator_rows`` reads them.
 
     Parameters
     ----------
-    cl : ClosedLoop
+    names : sequence of str
+        The actuators the controller drives, in its output order (``ClosedLoop.actuators``).
     aux : ndarray, shape (n, m, m)
         Covariance of the actuator signals at each of n speeds
         (:func:`railss.active.loopbatch.loop_covariance_batch`).
@@ -46,74 +40,74 @@ def actuator_block(cl: ClosedLoop, aux: np.ndarray) -> tuple[np.ndarray, np.ndar
         actuator, which has none) and mean power ``E[F v]`` (W) of the f
         actuators, in the controller's output order.
     """
-    f = len(cl.actuators)
+    f, aux = len(names), np.asarray(aux)
     rms = np.sqrt(np.clip(np.diagonal(aux, axis1=1, axis2=2), 0.0, None))
     k = {name: f + i for i, name in enumerate(SECONDARY_ACTUATORS)}
     stroke = np.full((len(aux), f), np.nan)
-    for i, n in enumerate(cl.actuators):
+    for i, n in enumerate(names):
         if n in k:
             stroke[:, i] = rms[:, k[n]]
     power = aux[:, np.arange(f), f + 2 + np.arange(f)]
     return rms[:, :f], stroke, power
 
 
-@dataclass(frozen=True, eq=False)
 class ActuatorColumns:
     """The actuator table of a comfort result, one entry per (model, speed, actuator).
 
+    Held as blocks of the actuator-signal covariances, one per (model, run of
+    speeds that share a controller); the flat arrays below are read from them
+    when first asked for, as :func:`actuator_block` reads them.
+
     Parameters
+    ----------
+    blocks : sequence of tuple
+        ``(model, speeds_kmh, names, aux)`` in row order: n speeds, the f
+        actuators the controller drives (its output order) and the covariance
+        ``aux`` of the actuator signals at each speed, shape (n, m, m)
+        (:func:`railss.active.loopbatch.loop_covariance_batch`).
+
+    Attributes
     ----------
     speed_kmh : ndarray, shape (R,)
         Running speed of each entry, km/h.
-    model : tuple of str
-        ``flexible`` or ``rigid``, per entry.
-    name : tuple of str
-        The actuator (``F_sec1``, ``F_sec2``, ``F_x<pos>``), per entry.
+    model, name : tuple of str
+        The carbody model and the actuator (``F_sec1``, ``F_sec2``, ``F_x<pos>``) per entry.
     force_rms_N, stroke_rms_m, power_mean_W : ndarray, shape (R,)
         r.m.s. force (N), r.m.s. stroke (m; NaN for a carbody actuator,
         whose row carries None) and mean power (W).
     """
 
-    speed_kmh: np.ndarray
-    model: tuple[str, ...]
-    name: tuple[str, ...]
-    force_rms_N: np.ndarray
-    stroke_rms_m: np.ndarray
-    power_mean_W: np.ndarray
+    def __init__(self, blocks: Sequence[tuple]) -> None:
+        self.blocks = tuple((m, tuple(v), tuple(n), a) for m, v, n, a in blocks)
 
-    def __post_init__(self) -> None:
-        for key in ("speed_kmh", "force_rms_N", "stroke_rms_m", "power_mean_W"):
-            object.__setattr__(self, key, _readonly(np.asarray(getattr(self, key), dtype=float)))
+    def __len__(self) -> int:
+        return sum(len(v) * len(n) for _, v, n, _ in self.blocks)
 
-    @classmethod
-    def from_blocks(cls, blocks: Sequence[tuple]) -> ActuatorColumns:
-        """The table from blocks ``(model, speeds_kmh, names, force, stroke, power)``.
+    def __reduce__(self):
+        return (type(self), (self.blocks,))
 
-        Parameters
-        ----------
-        blocks : sequence of tuple
-            In row order; each block holds n speeds and the f actuators its
-            controller drives, ``force``, ``stroke`` and ``power`` of shape
-            (n, f) (:func:`actuator_block`).
-
-        Returns
-        -------
-        ActuatorColumns
-        """
-        speed, model, name, force, stroke, power = [], [], [], [], [], []
-        for m, speeds, names, fr, sr, pw in blocks:
+    @cached_property
+    def _flat(self) -> dict:
+        speed, model, name, values = [], [], [], [[], [], []]
+        for m, speeds, names, aux in self.blocks:
             f, n = len(names), len(speeds)
             speed.append(np.repeat(np.asarray(speeds, dtype=float), f))
             model += [m] * (n * f)
             name += list(names) * n
-            force.append(np.asarray(fr).reshape(-1))
-            stroke.append(np.asarray(sr).reshape(-1))
-            power.append(np.asarray(pw).reshape(-1))
-        cat = (lambda a: np.concatenate(a)) if blocks else (lambda a: np.zeros(0))
-        return cls(cat(speed), tuple(model), tuple(name), cat(force), cat(stroke), cat(power))
+            for into, v in zip(values, actuator_block(names, aux), strict=True):
+                into.append(v.reshape(-1))
+        cat = [np.concatenate(c) if c else np.zeros(0) for c in (speed, *values)]
+        for a in cat:
+            a.flags.writeable = False
+        keys = ("speed_kmh", "force_rms_N", "stroke_rms_m", "power_mean_W")
+        return dict(zip(keys, cat, strict=True)) | {"model": tuple(model), "name": tuple(name)}
 
-    def __len__(self) -> int:
-        return len(self.model)
+    speed_kmh = property(lambda self: self._flat["speed_kmh"])
+    model = property(lambda self: self._flat["model"])
+    name = property(lambda self: self._flat["name"])
+    force_rms_N = property(lambda self: self._flat["force_rms_N"])
+    stroke_rms_m = property(lambda self: self._flat["stroke_rms_m"])
+    power_mean_W = property(lambda self: self._flat["power_mean_W"])
 
     def rows(self) -> tuple[ActuatorRow, ...]:
         """One :class:`railss.active.loopcov.ActuatorRow` per entry, in order.

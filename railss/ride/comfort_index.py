@@ -35,7 +35,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from ..active.actuator_columns import ActuatorColumns, actuator_block
+from ..active.actuator_columns import ActuatorColumns
 from ..active.closedloop import closed_loop_of
 from ..active.loopbatch import loop_covariance_batch
 from ..active.schedule import ScheduledController, controller_at, controller_groups
@@ -54,7 +54,7 @@ from ..track.standard import track_spectrum
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .comfort_gradient import with_design
-from .comfort_result import COMFORT_COLUMNS, ComfortResult, ComfortRow, join_results
+from .comfort_result import COMFORT_COLUMNS, ComfortResult, ComfortRow, frozen_array, join_results
 from .comfort_row import _data_frame as _data_frame  # railss.studies.result uses it
 
 __all__ = [
@@ -229,7 +229,7 @@ def _index_columns(
 
 def _result(speeds, models, points, columns, method, A, names, duration, actuators=None):
     """The :class:`ComfortResult` of the value columns of each model (``columns[model]``)."""
-    data = {c: np.stack([columns[m][c] for m in models]) for c in columns[models[0]]}
+    data = {c: frozen_array(np.stack([columns[m][c] for m in models])) for c in columns[models[0]]}
     return ComfortResult(speeds, models, points, data, method, A, names, duration, actuators)
 
 
@@ -391,42 +391,41 @@ def _comfort_closed_loop(
     """
     xs, V, columns, blocks = np.array([p[1] for p in points]), np.array(speeds) / 3.6, {}, []
     groups = controller_groups(K, speeds, act)
+    if len(groups) == 1:  # one controller at every speed, in order: slices, no index lists
+        groups = [(groups[0][0], slice(None))]
     for model in models:
         pm = prepare(vehicle, model)
         phi = pm.shapes(xs)
         form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1)
         var = {}
-        found: list = []  # (speed indices, actuator names, force, stroke, power) per group
+        found: list = []  # (speed indices, actuator names, actuator covariances) per group
         for w in _weightings(standard, names):
             var[w] = np.empty((len(speeds), len(phi)))
             for Kv, idx in groups:
                 cl = closed_loop_of(pm, Kv, standard=w)
                 S, aux = loop_covariance_batch(cl, V[idx], spec, method)  # its speeds at once
-                var[w][idx] = rowwise_product(S.reshape(len(idx), -1), form.T)
+                var[w][idx] = rowwise_product(S.reshape(len(S), -1), form.T)
                 if w == standard:
-                    found.append((idx, tuple(cl.actuators), *actuator_block(cl, aux)))
+                    found.append((idx, tuple(cl.actuators), aux))
         columns[model] = _index_columns(var, standard, names, dur)
         blocks += _actuator_blocks(model, speeds, found)
-    table = ActuatorColumns.from_blocks(blocks)
+    table = ActuatorColumns(blocks)
     return _result(speeds, models, points, columns, method, track_A(spec), names, dur, table)
 
 
 def _actuator_blocks(model: str, speeds: Sequence[float], found: list) -> list[tuple]:
     """The actuator blocks of one model in the order of ``speeds`` (a schedule's groups merged)."""
-    if len(found) == 1:
-        idx, acts, *values = found[0]
-        return [(model, [speeds[i] for i in idx], acts, *values)]
-    if len({acts for _, acts, *_ in found}) == 1:  # one set of actuators: one block
-        acts, shape = found[0][1], (len(speeds), len(found[0][1]))
-        values = [np.empty(shape) for _ in range(3)]
-        for idx, _, *vals in found:
-            for into, v in zip(values, vals, strict=True):
-                into[idx] = v
-        return [(model, speeds, acts, *values)]
+    if len(found) == 1:  # every speed, in order
+        return [(model, speeds, *found[0][1:])]
+    if len({acts for _, acts, _ in found}) == 1:  # one set of actuators: one block
+        aux = np.empty((len(speeds), *found[0][2].shape[1:]))
+        for idx, _, a in found:
+            aux[idx] = a
+        return [(model, speeds, found[0][1], aux)]
     by_speed: list = [None] * len(speeds)  # another set of actuators per group: a block per speed
-    for idx, acts, *vals in found:
+    for idx, acts, a in found:
         for n, i in enumerate(idx):
-            by_speed[i] = (model, [speeds[i]], acts, *(v[n : n + 1] for v in vals))
+            by_speed[i] = (model, [speeds[i]], acts, a[n : n + 1])
     return by_speed
 
 

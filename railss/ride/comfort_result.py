@@ -33,11 +33,30 @@ from .comfort_row import _data_frame as _data_frame  # railss.ride.profile_resul
 from .comfort_table import comfort_records, comfort_text, flat_columns, gradient_frame
 from .suspension_result import ProfileMaxRow, SuspensionRow
 
-__all__ = ["COMFORT_COLUMNS", "ComfortResult", "ComfortRow", "join_results"]
+__all__ = ["COMFORT_COLUMNS", "ComfortResult", "ComfortRow", "frozen_array", "join_results"]
 
 
 def _readonly(a) -> np.ndarray:
-    a = np.array(a, dtype=float)
+    """``a`` as a read-only float array: a copy unless it is one already (then kept as given)."""
+    a = np.asarray(a, dtype=float)
+    if a.flags.writeable:
+        a = a.copy()
+        a.flags.writeable = False
+    return a
+
+
+def frozen_array(a: np.ndarray) -> np.ndarray:
+    """An array its caller has just made and holds alone, made read-only in place (no copy).
+
+    Parameters
+    ----------
+    a : ndarray
+
+    Returns
+    -------
+    ndarray
+        ``a`` itself, no longer writeable.
+    """
     a.flags.writeable = False
     return a
 
@@ -431,7 +450,9 @@ def join_results(parts: Sequence[ComfortResult]) -> ComfortResult:
     models = tuple(by_model)
     speeds = np.concatenate([p.speeds_kmh for p, _ in by_model[models[0]]])
     data = {
-        name: np.stack([np.concatenate([p.data[name][i] for p, i in by_model[m]]) for m in models])
+        name: frozen_array(
+            np.stack([np.concatenate([p.data[name][i] for p, i in by_model[m]]) for m in models])
+        )
         for name in first.data
     }
     fields = (first.method, first.track_A, first.indices, first.duration)
