@@ -106,6 +106,8 @@ def test_schedules_exercise_both_actuator_layouts():
         (60.0, "F_sec1"), (60.0, "F_sec2"), (250.0, "F_sec1"), (70.0, "F_sec1"), (70.0, "F_sec2"),
     ]  # fmt: skip
     assert len(res.actuator_columns) == 5
+    with pytest.raises(ValueError, match="read-only"):
+        res.actuator_columns.force_rms_N[0] = 1.0
 
 
 def test_arrays_are_the_rows():

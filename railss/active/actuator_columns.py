@@ -22,6 +22,13 @@ from .plant import SECONDARY_ACTUATORS
 __all__ = ["ActuatorColumns", "actuator_block"]
 
 
+def _readonly(a) -> np.ndarray:
+    """``a`` as a read-only view (the caller's array keeps its own flag)."""
+    a = np.asarray(a, dtype=float).view()
+    a.flags.writeable = False
+    return a
+
+
 def actuator_block(names: Sequence[str], aux: np.ndarray) -> tuple[np.ndarray, ...]:
     """Force, stroke and power of each actuator at each speed, as ``actuator_rows`` reads them.
 
@@ -78,7 +85,7 @@ class ActuatorColumns:
     """
 
     def __init__(self, blocks: Sequence[tuple]) -> None:
-        self.blocks = tuple((m, tuple(v), tuple(n), a) for m, v, n, a in blocks)
+        self.blocks = tuple((m, tuple(v), tuple(n), _readonly(a)) for m, v, n, a in blocks)
 
     def __len__(self) -> int:
         return sum(len(v) * len(n) for _, v, n, _ in self.blocks)
