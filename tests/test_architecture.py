@@ -38,7 +38,7 @@ STAGES = [
     ("standards.en12299", "standards.iso2631", "standards.sperling"),
     ("standards.weighting", "standards.indices"),
     ("covariance.tables", "covariance.lyapunov", "covariance.spectral"),
-    ("covariance.batched", "covariance.stacked", "covariance.integral"),
+    ("covariance.heap", "covariance.batched", "covariance.stacked", "covariance.integral"),
     (
         "covariance.profile",
         "covariance.band",

@@ -26,6 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..covariance.batched import _BATCH, rowwise_product
+from ..covariance.heap import settle_heap
 from ..covariance.tables import _LAG_WEIGHTS, _PAIR_J, _PAIR_K, _PAIR_WEIGHT, _interleave
 from ..track.excitation import closed_loop_track, shaping_factor
 from .closedloop import ClosedLoop
@@ -237,6 +238,7 @@ def loop_covariance_batch(
     if method == "lyapunov" or not cl.residue_form_ok:
         pairs = [loop_covariances(cl, float(v), spec, method="lyapunov") for v in V]
         return np.array([q[0] for q in pairs]), np.array([q[1] for q in pairs])
+    settle_heap()  # the chunks' temporaries from the heap, not fresh pages (railss.covariance.heap)
     slow = loop_fallback_speeds(cl, V, spec)
     if slow.any():
         X = np.empty((len(V), *(2 * (_modal(cl).r.shape[2],))))

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..track.excitation import shaping_factor
+from .heap import settle_heap
 from .integral import covariance_integral
 from .spectral import SpectralModel, covariance_lyapunov
 from .tables import _PAIR_J, _PAIR_K, _PAIR_WEIGHT, GAP, _BatchTables
@@ -148,6 +149,7 @@ def covariance_batch(sm: SpectralModel, V, A) -> np.ndarray:
         ``E[y yᵀ]`` at each speed, as :func:`covariance_residue`.
     """
     V = np.atleast_1d(np.asarray(V, dtype=float))
+    settle_heap()  # the chunks' temporaries from the heap, not fresh pages (railss.covariance.heap)
     if len(V) > _BATCH:  # chunks whose work arrays stay in cache
         return np.concatenate(
             [covariance_batch(sm, V[i : i + _BATCH], A) for i in range(0, len(V), _BATCH)]
@@ -186,6 +188,7 @@ def covariance_rows(tables: _BatchTables, V: np.ndarray, A) -> np.ndarray:
         Σ of each row, as :func:`covariance_batch` gives it for the row's vehicle.
     """
     c0, Oc, Or = shaping_factor(A)
+    settle_heap()
     return _residue_rows(tables, np.asarray(V, dtype=float), c0, Oc, Or)
 
 
