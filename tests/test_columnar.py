@@ -126,6 +126,8 @@ def test_arrays_are_the_rows():
         assert list(r.index_gradient["sperling"]) == GRAD
     with pytest.raises(ValueError, match="read-only"):
         res.data["N_MV"][0, 0, 0] = 1.0
+    with pytest.raises(TypeError):
+        res.data["N_MV"] = res.data["a_w_rms"]  # the mapping is read-only too
     with pytest.raises(ValueError, match="read-only"):
         res.gradients["Wz"][0, 0, 0, 0] = 1.0
     with pytest.raises(InputError, match="was not computed"):

@@ -22,6 +22,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from types import MappingProxyType
 
 import numpy as np
 
@@ -141,16 +142,16 @@ class ComfortResult:
         for key, value in (("speeds_kmh", speeds), ("models", tuple(self.models))):
             object.__setattr__(self, key, value)
         object.__setattr__(self, "points", points)
-        object.__setattr__(self, "data", data)
+        object.__setattr__(self, "data", MappingProxyType(data))
         object.__setattr__(self, "gradient_names", names)
-        object.__setattr__(self, "gradients", grads if names else {})
+        object.__setattr__(self, "gradients", MappingProxyType(grads if names else {}))
         object.__setattr__(self, "suspension", tuple(self.suspension))
         object.__setattr__(self, "profile", tuple(self.profile))
 
     def __reduce__(self):
-        fields = (self.speeds_kmh, self.models, self.points, self.data, self.method)
+        fields = (self.speeds_kmh, self.models, self.points, dict(self.data), self.method)
         fields += (self.track_A, self.indices, self.duration, self.actuator_columns)
-        fields += (self.gradient_names, self.gradients, self.suspension, self.profile)
+        fields += (self.gradient_names, dict(self.gradients), self.suspension, self.profile)
         return (type(self), fields)
 
     def _key(self) -> tuple:
