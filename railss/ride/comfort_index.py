@@ -229,8 +229,14 @@ def _index_columns(
 
 def _result(speeds, models, points, columns, method, A, names, duration, actuators=None):
     """The :class:`ComfortResult` of the value columns of each model (``columns[model]``)."""
-    data = {c: frozen_array(np.stack([columns[m][c] for m in models])) for c in columns[models[0]]}
-    return ComfortResult(speeds, models, points, data, method, A, names, duration, actuators)
+    if len(models) == 1:  # a view with a leading axis, no copy
+        data = {c: frozen_array(a[None]) for c, a in columns[models[0]].items()}
+    else:
+        data = {
+            c: frozen_array(np.stack([columns[m][c] for m in models])) for c in columns[models[0]]
+        }
+    at = tuple((label, float(x)) for label, x in points)
+    return ComfortResult._of_arrays(speeds, models, at, data, method, A, names, duration, actuators)
 
 
 def comfort(

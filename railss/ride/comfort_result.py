@@ -148,6 +148,34 @@ class ComfortResult:
         object.__setattr__(self, "suspension", tuple(self.suspension))
         object.__setattr__(self, "profile", tuple(self.profile))
 
+    @classmethod
+    def _of_arrays(
+        cls, speeds_kmh, models, points, data, method, track_A, indices, duration, actuators=None
+    ) -> ComfortResult:
+        """A result of arrays that :func:`railss.comfort` has just made and checked.
+
+        ``speeds_kmh`` a list of floats, ``points`` of (str, float), each array
+        of ``data`` read-only and of shape (M, S, P): the fields are taken as
+        they are, without the checks and copies of the constructor.
+        """
+        out = cls.__new__(cls)
+        out.__dict__.update(
+            speeds_kmh=frozen_array(np.array(speeds_kmh, dtype=float)),
+            models=tuple(models),
+            points=tuple(points),
+            data=MappingProxyType(data),
+            method=method,
+            track_A=track_A,
+            indices=indices,
+            duration=duration,
+            actuator_columns=actuators,
+            gradient_names=(),
+            gradients=MappingProxyType({}),
+            suspension=(),
+            profile=(),
+        )
+        return out
+
     def __reduce__(self):
         fields = (self.speeds_kmh, self.models, self.points, dict(self.data), self.method)
         fields += (self.track_A, self.indices, self.duration, self.actuator_columns)
@@ -457,4 +485,4 @@ def join_results(parts: Sequence[ComfortResult]) -> ComfortResult:
         for name in first.data
     }
     fields = (first.method, first.track_A, first.indices, first.duration)
-    return ComfortResult(speeds, models, first.points, data, *fields)
+    return ComfortResult._of_arrays(speeds.tolist(), models, first.points, data, *fields)
