@@ -60,7 +60,9 @@ def test_every_view_as_before(call):
     fresh = comfort(**call)  # rows taken one at a time, before .rows was ever built
     assert [fresh[i] for i in range(len(old.rows))] == list(old.rows)
     assert fresh[-1] == old.rows[-1]
-    assert comfort(**call).critical() == old.critical()  # critical rows before .rows
+    again = comfort(**call)
+    assert again.critical() == old.critical()  # critical rows before .rows
+    assert all(any(r is q for q in again.rows) for r in again.critical())  # rows themselves
     assert new[1:3] == old.rows[1:3]
     assert new.rows == old.rows
     assert list(new) == list(old)

@@ -380,7 +380,8 @@ class ComfortResult:
         list of ComfortRow
             One row per (model, speed), in order.
         """
-        return [self[k] for k in self._critical_flat(self._check(index))]
+        rows = self.rows  # the same objects as result.rows (callers compare them by identity)
+        return [rows[k] for k in self._critical_flat(self._check(index))]
 
     def to_dict(self) -> dict[str, list[dict[str, object]]]:
         """The result as a JSON-ready dict.
