@@ -38,7 +38,7 @@ STAGES = [
     ("standards.en12299", "standards.iso2631", "standards.sperling"),
     ("standards.weighting", "standards.indices"),
     ("covariance.tables", "covariance.lyapunov", "covariance.spectral"),
-    ("covariance.batched", "covariance.stacked", "covariance.integral"),
+    ("covariance.heap", "covariance.batched", "covariance.stacked", "covariance.integral"),
     (
         "covariance.profile",
         "covariance.band",
@@ -54,10 +54,13 @@ STAGES = [
         "active.loopcov",
         "active.loopbatch",
         "active.loopgrad",
+        "active.actuator_columns",
     ),
     ("active.schedule",),
     (
         "ride.suspension_result",
+        "ride.comfort_row",
+        "ride.comfort_table",
         "ride.comfort_result",
         "ride.profile_result",
         "ride.comfort_gradient",
