@@ -14,6 +14,11 @@ speeds, prints side by side in one run:
 * the ratios to the value alone (targets 4× and 8×) and central differences
   (15 evaluations) for reference.
 
+Then an equipped vehicle (one item off the centre): the value alone, the value
+with the gradients of the geometric parameters ``eq1_x``, ``h_c``, ``h_b``
+(matrix tangents, :mod:`railss.model.tangents`) and with those of the
+coefficients ``eq1_mass``, ``eq1_freq``, ``eq1_zeta``, at 13 and 1000 speeds.
+
 Then the suspension outputs with gradients at 13 speeds (the whole 10×10
 matrix before, its diagonal now).  Each figure is the best of several runs,
 old and new interleaved so that they see the same load; wall-clock time,
@@ -38,6 +43,7 @@ from railss.covariance.gradient import (
 from railss.ride import comfort_gradient
 from railss.ride.comfort_index import comfort
 from railss.track.standard import track_spectrum
+from railss.vehicle.equipment import Equipment
 from railss.vehicle.params import Vehicle
 
 NAMES = ["k_zc", "c_zc", "k_thc", "k_zb", "c_zb", "c_thc", "c_xc"]
@@ -105,6 +111,26 @@ def main():
             f"{n:5d} speeds  {value * 1e3:8.2f}ms{old * 1e3:8.2f}ms{new * 1e3:8.2f}ms"
             f"{old / value:7.2f}x{new / value:7.2f}x{TARGET[n]:7.0f}x"
             f"{fd * 1e3:12.2f}ms ({fd / value:.0f}x)"
+        )
+    geometric, coefficients = ["eq1_x", "h_c", "h_b"], ["eq1_mass", "eq1_freq", "eq1_zeta"]
+    print(f"{'equipped':16s}{'value':>10s}{'x, h_c, h_b':>14s}{'mass, f, zeta':>16s}")
+    for n, repeat in ((13, 30), (1000, 7)):
+        speeds = np.linspace(60, 300, n)
+
+        def equipped(i, n=n):  # a new vehicle each time: nothing memoised
+            return Vehicle(equipment=(Equipment(1000.0, 8.0, 0.1, 8.0 + 1e-4 * i + 1e-7 * n),))
+
+        value, geo, coef = best(
+            [
+                lambda i, s=speeds: comfort(equipped(i), s),
+                lambda i, s=speeds: comfort(equipped(i + 1000), s, gradient=geometric),
+                lambda i, s=speeds: comfort(equipped(i + 2000), s, gradient=coefficients),
+            ],
+            repeat,
+        )
+        print(
+            f"{n:5d} speeds  {value * 1e3:8.2f}ms{geo * 1e3:8.2f}ms ({geo / value:.2f}x)"
+            f"{coef * 1e3:8.2f}ms ({coef / value:.2f}x)"
         )
     speeds = np.linspace(60, 300, 13)
     old, new = best(

@@ -24,7 +24,15 @@ STAGES = [
     ("vehicle.beam", "vehicle.modalcheck", "vehicle.modaldata", "vehicle.equipment"),
     ("vehicle.params", "vehicle.argument", "vehicle.paramfile"),
     ("vehicle.carbody",),
-    ("model.memo", "model.assembly", "model.sensitivity", "model.eom", "model.pm", "model.mounts"),
+    (
+        "model.memo",
+        "model.assembly",
+        "model.sensitivity",
+        "model.eom",
+        "model.pm",
+        "model.mounts",
+        "model.tangents",
+    ),
     ("model.statespace", "model.poles", "model.modal", "model.prepared"),
     (
         "track.spectra",

@@ -440,7 +440,7 @@ def test_gradients_with_equipment_against_central_differences():
     # railss.comfort(gradient=...) on an equipped vehicle, N_MV and Q_ratio (the static
     # load with the items' share), against central differences of the values themselves
     v = Vehicle(equipment=(_absorber(), ITEMS[1]))
-    names = ["eq1_mass", "eq1_freq", "eq2_zeta", "k_zc", "m_c"]
+    names = ["eq1_mass", "eq1_freq", "eq2_zeta", "eq2_x", "k_zc", "m_c"]
     res = comfort(v, 250, gradient=names, suspension=True, at="rear")
     q1 = next(s for s in res.suspension if s.name == "Q_ratio1")
     for name in names:
@@ -452,5 +452,3 @@ def test_gradients_with_equipment_against_central_differences():
         assert res.rows[0].gradient[name] == pytest.approx(fd, rel=1e-6, abs=1e-6 * h), name
         qu, qd = (next(s.rms for s in r.suspension if s.name == "Q_ratio1") for r in (up, dn))
         assert q1.gradient[name] == pytest.approx((qu - qd) / (2 * h), rel=1e-5), name
-    with pytest.raises(InputError, match=r"eq1_x.*moves an equipment mount"):
-        comfort(v, 250, gradient=["eq1_x"])

@@ -137,8 +137,8 @@ def test_suspension_gradient_against_central_differences():
 
 
 def test_geometry_and_unknown_parameters_are_refused():
-    for name in ("a_c", "L"):
-        with pytest.raises(InputError, match="geometry"):
+    for name, why in (("a_c", "moves the axles"), ("L", "beam modes")):
+        with pytest.raises(InputError, match=why):
             comfort(None, 200.0, gradient=[name])
     with pytest.raises(InputError, match="continuous parameter"):
         comfort(None, 200.0, gradient=["k_nope"])

@@ -189,5 +189,5 @@ def test_an_equipment_item_is_tuned_as_an_absorber():
     assert res.objective <= grid + 1e-6
     f, z = res.parameters["eq1_freq"], res.parameters["eq1_zeta"]
     assert res.objective == pytest.approx(worst(f, z), rel=1e-9)
-    with pytest.raises(InputError):  # the item's position moves its mounts: no gradient
-        railss.optimize(start, params={"eq1_x": (10.0, 16.0)}, speeds_kmh=speeds)
+    with pytest.raises(InputError, match="delays"):  # a_c moves the axles: no gradient
+        railss.optimize(start, params={"a_c": (8.0, 10.0)}, speeds_kmh=speeds)

@@ -6,7 +6,7 @@ plant's, the controller's and ``L``; their tangents follow by the product
 rule with ``dL = L (S dD_k D_F + S D_k dD_F) L``:
 
 * a vehicle parameter moves the plant (``dA_p``, ``dB_p`` of the first-order
-  form, :func:`railss.model.sensitivity.first_order_tangents`; the sensor rows
+  form, :func:`railss.model.tangents.parameter_tangents`; the sensor rows
   ``C = [S_q, S_v] + S_a A[n:]`` move with the acceleration rows);
 * a controller parameter θ moves ``(A_k, B_k, C_k, D_k)``: the caller gives
   ``(dA_k/dθ, dB_k/dθ, dC_k/dθ, dD_k/dθ)`` of the realization the loop
@@ -28,7 +28,7 @@ from ..covariance.gradient import Channel
 from ..covariance.suspension import _force_tangents, suspension_rows
 from ..errors import InputError
 from ..model.assembly import geometry_units
-from ..model.sensitivity import coefficient_tangents, first_order_tangents
+from ..model.tangents import parameter_tangents
 from ..vehicle.carbody import carbody_points
 from .closedloop import ClosedLoop
 from .plant import actuated_model, plant_matrices, sensor_rows
@@ -118,10 +118,9 @@ def loop_channels(
     q = len(names) + len(ktan)
     dpA, dpB = np.zeros((q, *pm.A.shape)), np.zeros((q, *pm.B.shape))
     if names:
-        dk, dc, dm = coefficient_tangents(vehicle, nb, names)
         units = geometry_units(vehicle, nb)
-        dpA[: len(names)], dpB[: len(names)] = first_order_tangents(
-            eom, units, dk, dc, dm, forces=True
+        dpA[: len(names)], dpB[: len(names)] = parameter_tangents(
+            vehicle, nb, eom, units, names, forces=True
         )
     dK = [np.zeros((q, *a.shape)) for a in (Ak, Bk, Ck, Dk)]
     for i, parts in enumerate(ktan.values()):

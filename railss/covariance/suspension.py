@@ -27,8 +27,8 @@ import numpy as np
 
 from ..model.assembly import geometry_units, suspension_values
 from ..model.eom import model_bending, unit_model
-from ..model.sensitivity import coefficient_tangents, first_order_tangents
 from ..model.statespace import first_order
+from ..model.tangents import parameter_tangents
 from ..track.excitation import axle_offsets
 from ..vehicle.carbody import carbody_shape
 from ..vehicle.equipment import parse_equipment_name
@@ -75,8 +75,9 @@ LOAD_TANGENTS: dict[str, Callable[[Vehicle], np.ndarray]] = {
 def load_tangent(name: str) -> Callable[[Vehicle], np.ndarray]:
     """The derivative of :func:`static_axle_loads` with respect to a parameter, N per unit.
 
-    :data:`LOAD_TANGENTS`, and an equipment item's mass (its statical share
-    on each axle); zero for any other parameter.
+    :data:`LOAD_TANGENTS`, an equipment item's mass (its statical share on
+    each axle) and its position (the share moves from the front pivot to the
+    rear one as x grows); zero for any other parameter.
 
     Parameters
     ----------
@@ -98,6 +99,13 @@ def load_tangent(name: str) -> Callable[[Vehicle], np.ndarray]:
             return G_ACCEL / 2 * np.array([s, s, 1 - s, 1 - s])
 
         return share
+    if found is not None and found[1] == "x":
+
+        def moved(vehicle: Vehicle) -> np.ndarray:  # ∂s/∂x = -1/(2 a_c) of the share above
+            item = vehicle.equipment[found[0]]
+            return -G_ACCEL * item.mass / (4 * vehicle.a_c) * np.array([1.0, 1.0, -1.0, -1.0])
+
+        return moved
     return lambda vehicle: np.zeros(4)
 
 
@@ -197,7 +205,7 @@ def passive_channels(
     eom = unit_model(units, k[0], c[0], m[0])
     A, B = first_order(eom)
     if names:
-        dA, dB = first_order_tangents(eom, units, *coefficient_tangents(vehicle, nb, names))
+        dA, dB = parameter_tangents(vehicle, nb, eom, units, names)
     else:
         dA, dB = np.zeros((0, *A.shape)), np.zeros((0, *B.shape))
     n, nc = eom.n_dof, 2 + nb

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..model.sensitivity import GEOMETRY
+from ..model.sensitivity import REFUSED
 from ..progress import progress_bar
 from ..ride.comfort_profile import comfort_profile
 from ..standards.indices import check_index
@@ -108,16 +108,10 @@ def _check_params(vehicle: Vehicle, params) -> tuple[tuple[str, ...], np.ndarray
     names, lo, hi = [], [], []
     equipment = equipment_parameters(vehicle)
     for name, bounds in params.items():
-        if name not in DIFFERENTIABLE and not (name in equipment and not name.endswith("_x")):
-            why = (
-                "moves the axles or changes the unit matrices (geometry): it has no exact gradient"
-                if name in GEOMETRY or name in equipment
-                else f"is not a continuous parameter; known: {', '.join(DIFFERENTIABLE)}"
-                + (
-                    f", {', '.join(n for n in equipment if not n.endswith('_x'))}"
-                    if equipment
-                    else ""
-                )
+        if name not in DIFFERENTIABLE and name not in equipment:
+            why = REFUSED.get(name) or (
+                f"is not a continuous parameter; known: {', '.join(DIFFERENTIABLE)}"
+                + (f", {', '.join(equipment)}" if equipment else "")
             )
             raise InputError("params", name, why)
         try:

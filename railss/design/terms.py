@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..covariance.suspension import SUSPENSION_OUTPUTS
-from ..model.sensitivity import PARAMETERS
+from ..model.sensitivity import HEIGHTS, PARAMETERS
 from ..ride.comfort_gradient import design_evaluation
 from ..track.standard import track_spectrum
 from ..vehicle.carbody import carbody_points
@@ -28,7 +28,7 @@ from ..vehicle.params import Vehicle
 
 __all__ = ["BETWEEN_PIVOTS_POINTS", "DIFFERENTIABLE", "TermSpec", "Terms", "comfort_terms"]
 
-DIFFERENTIABLE = tuple(PARAMETERS)
+DIFFERENTIABLE = (*PARAMETERS, *HEIGHTS)
 """The parameters with exact gradients, which :func:`railss.optimize` can tune."""
 
 BETWEEN_PIVOTS_POINTS = 97

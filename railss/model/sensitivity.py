@@ -15,15 +15,15 @@ exactly.  :data:`PARAMETERS` maps each differentiable name to the function
 that gives ``(∂k, ∂c, ∂m)``: the registry is data, and a new vehicle element
 (suspended equipment, say) adds its own entries with :func:`register`; an
 equipment item's ``eq<i>_mass``, ``eq<i>_freq`` and ``eq<i>_zeta``
-(:mod:`railss.vehicle.equipment`) are resolved by name.  Its position
-``eq<i>_x`` changes the unit matrices and is refused, as the geometry is
-(:func:`railss.model.mounts.equipment_derivatives` gives its matrix
-derivatives).
+(:mod:`railss.vehicle.equipment`) are resolved by name.
 
-The geometry (``L``, ``a_c``, ``a_b``, ``h_c``, ``h_b``) is not in it: ``a_c``
-and ``a_b`` move the axles and so change the delays of eq. (6), and every one
-of them changes the unit matrices themselves; :func:`check_parameters`
-refuses them by name.
+Three parameters move the unit matrices themselves: the link heights
+``h_c``, ``h_b`` (eq. 10) and an item's position ``eq<i>_x``.  They are
+accepted here, and their matrix tangents are those of
+:mod:`railss.model.tangents`.  The rest of the geometry is refused by
+:func:`check_parameters`: ``a_c`` and ``a_b`` move the axles and so change
+the delays of eq. (6); ``L`` changes the beam modes of eq. (5), the unit
+matrices and the positions of the named points.
 """
 
 from __future__ import annotations
@@ -41,7 +41,9 @@ from .assembly import suspension_values
 
 __all__ = [
     "GEOMETRY",
+    "HEIGHTS",
     "PARAMETERS",
+    "REFUSED",
     "check_parameters",
     "coefficient_tangents",
     "first_order_tangents",
@@ -52,6 +54,19 @@ Tangent = Callable[[Vehicle, int], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 GEOMETRY = ("L", "a_c", "a_b", "h_c", "h_b")
 """Parameters that change the unit matrices (and, for a_c and a_b, the axle delays)."""
+
+HEIGHTS = ("h_c", "h_b")
+"""The link heights of eq. (10): geometric, with exact tangents (:mod:`railss.model.tangents`)."""
+
+REFUSED = {
+    "a_c": "moves the axles and so the delays of eq. (6): its gradient is not offered",
+    "a_b": "moves the axles and so the delays of eq. (6): its gradient is not offered",
+    "L": (
+        "changes the beam modes of eq. (5), the unit matrices and the positions of the "
+        "named points: its gradient is not offered"
+    ),
+}
+"""The geometry without a gradient, with the reason."""
 
 PARAMETERS: dict[str, Tangent] = {}
 """Differentiable parameter name -> ``f(vehicle, n_bending) -> (∂k, ∂c, ∂m)``."""
@@ -161,8 +176,9 @@ def _equipment(name: str) -> Tangent:
             dk[j], dc[j], dm[8 + nb + index] = w**2, 2 * z * w, 1.0
         elif field == "frequency_hz":  # dω/df = 2π
             dk[j], dc[j] = 4 * np.pi * m * w, 4 * np.pi * z * m
-        else:
+        elif field == "zeta":
             dc[j] = 2 * m * w
+        # x leaves the coefficients alone: it moves the unit (railss.model.tangents)
         return dk, dc, dm
 
     return tangent
@@ -174,7 +190,8 @@ def check_parameters(names: str | Iterable[str] | None) -> tuple[str, ...]:
     Parameters
     ----------
     names : str, iterable of str or None
-        Names of :data:`PARAMETERS`; a comma-separated string is split.
+        Names of :data:`PARAMETERS`, :data:`HEIGHTS` or ``eq<i>_mass|freq|zeta|x``;
+        a comma-separated string is split.
 
     Returns
     -------
@@ -184,8 +201,8 @@ def check_parameters(names: str | Iterable[str] | None) -> tuple[str, ...]:
     Raises
     ------
     InputError
-        Named ``gradient``, for a geometry parameter (it moves the axles or
-        changes the unit matrices) or an unknown name.
+        Named ``gradient``, for a parameter of :data:`REFUSED` (with the
+        reason) or an unknown name.
     """
     if names is None:
         return ()
@@ -193,18 +210,10 @@ def check_parameters(names: str | Iterable[str] | None) -> tuple[str, ...]:
         names = [n.strip() for n in names.split(",") if n.strip()]
     out = []
     for name in names:
-        if name in GEOMETRY:
-            rule = (
-                "changes the geometry (the unit matrices and, for a_c and a_b, the axle "
-                "delays of eq. 6): its gradient is not offered"
-            )
-            raise InputError("gradient", name, rule)
-        found = parse_equipment_name(name)
-        if found is not None and found[1] == "x":
-            rule = "moves an equipment mount (the unit matrices): its gradient is not offered"
-            raise InputError("gradient", name, rule)
-        if name not in PARAMETERS and found is None:
-            known = ", ".join((*PARAMETERS, "eq<i>_mass|freq|zeta"))
+        if name in REFUSED:
+            raise InputError("gradient", name, REFUSED[name])
+        if name not in PARAMETERS and name not in HEIGHTS and parse_equipment_name(name) is None:
+            known = ", ".join((*PARAMETERS, *HEIGHTS, "eq<i>_mass|freq|zeta|x"))
             rule = f"must be a continuous parameter: {known}"
             raise InputError("gradient", name, rule)
         if name not in out:
