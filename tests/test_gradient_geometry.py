@@ -6,6 +6,8 @@ elsewhere) and of the assembled matrices of ``physical_model``; the
 optimiser is judged against a brute-force grid of ``comfort`` values.
 """
 
+import json
+
 import numpy as np
 import pytest
 
@@ -15,7 +17,9 @@ from railss.errors import InputError
 from railss.model.eom import physical_model
 from railss.model.tangents import link_height_derivatives
 from railss.ride.comfort_index import comfort
+from railss.vehicle.carbody import mode_shapes
 from railss.vehicle.equipment import Equipment, parameter_value
+from railss.vehicle.modaldata import CarbodyMode, ModalCarbody
 from railss.vehicle.params import Vehicle
 
 SPEEDS = [120.0, 280.0]
@@ -54,6 +58,38 @@ def test_geometric_gradients_against_central_differences(controller):
         rms = np.array([row.rms for row in r.suspension])
         # every suspension output, Q_ratio with its static share moving with x
         assert np.abs((susp - fd[2]) * p / rms).max() < 1e-6, name
+
+
+def _modal_vehicle():
+    """The beam's two bending modes given as modal data (sampled on 101 points)."""
+    beam, x = Vehicle(), np.linspace(0.0, 26.4, 101)
+    phi = mode_shapes(beam.carbody, beam.L, x, 2)[0]
+    freqs, masses = beam.bending_frequencies(2), beam.modal_mass(2)
+    modes = tuple(
+        CarbodyMode(f"b{k + 1}", freqs[k], 0.01, tuple(x), tuple(phi[k]), None, masses[k])
+        for k in range(2)
+    )
+    return Vehicle(carbody=ModalCarbody(modes), equipment=(Equipment(1000.0, 8.0, 0.1, 8.1),))
+
+
+@pytest.mark.parametrize("case", ["rigid", "modal data"])
+def test_geometric_gradients_rigid_and_modal_carbodies(case):
+    v = _modal_vehicle() if case == "modal data" else V
+    models = "rigid" if case == "rigid" else "flexible"
+    names = ["eq1_x", "h_c", "h_b"]
+    r = comfort(v, [200.0], models=models, gradient=names)
+    for name in names:
+        p = parameter_value(v, name)
+        h = 1e-4 * p
+        up, down = (
+            comfort(v.replace(**{name: p + s * h}), [200.0], models=models) for s in (1, -1)
+        )
+        fd = np.array(
+            [(a.N_MV - b.N_MV) / (2 * h) for a, b in zip(up.rows, down.rows, strict=True)]
+        )
+        exact = np.array([row.gradient[name] for row in r.rows])
+        # 1e-6 of N_MV per relative step of the parameter
+        assert np.abs((exact - fd) * p).max() < 1e-6 * max(row.N_MV for row in r.rows), name
 
 
 @pytest.mark.parametrize("name", ["h_c", "h_b"])
@@ -97,3 +133,21 @@ def test_optimising_the_position_moves_the_absorber_to_the_centre():
     grid = min(worst(x) for x in np.linspace(4.0, 22.0, 10))
     assert res.objective <= grid + 1e-9
     assert res.objective == pytest.approx(worst(x), rel=1e-9)
+
+
+def test_cli_gradient_of_an_item_position(capsys):
+    from railss.cli.main import main
+
+    argv = ["comfort", "--speed", "250", "--equipment", "1000:8:0.1:8", "--gradient", "eq1_x"]
+    assert main([*argv, "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["results"]
+    # the same derivative as the API (tested against central differences above)
+    api = comfort(Vehicle(equipment=(Equipment(1000.0, 8.0, 0.1, 8.0),)), 250.0, gradient=["eq1_x"])
+    assert [r["gradient"]["eq1_x"] for r in rows] == pytest.approx(
+        [r.gradient["eq1_x"] for r in api.rows], rel=1e-12
+    )
+    assert main(["comfort", "--speed", "250", "--gradient", "a_b"]) == 2
+    out = capsys.readouterr()
+    assert out.out == ""
+    assert out.err.count("\n") == 1
+    assert "delays of eq. (6)" in out.err
