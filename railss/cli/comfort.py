@@ -83,7 +83,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--gradient",
         metavar="NAMES",
         help="exact dN_MV/dp of every row for these vehicle parameters, comma-separated "
-        "(k_zc,c_zc,...; SI per unit of the parameter)",
+        "(k_zc,c_zc,..., h_c, h_b, eq<i>_mass|freq|zeta|x; not L, a_c, a_b; "
+        "SI per unit of the parameter)",
     )
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     add_controller_options(parser)
