@@ -46,7 +46,6 @@ __all__ = [
     "REFUSED",
     "check_parameters",
     "coefficient_tangents",
-    "first_order_tangents",
     "register",
 ]
 
@@ -243,46 +242,3 @@ def coefficient_tangents(
     parts = [PARAMETERS.get(name) or _equipment(name) for name in names]
     parts = [tangent(vehicle, nb) for tangent in parts]
     return tuple(np.array([p[i] for p in parts]).reshape(len(parts), -1) for i in range(3))
-
-
-def first_order_tangents(
-    eom, units, dk: np.ndarray, dc: np.ndarray, dm: np.ndarray, *, forces: bool = False
-) -> tuple[np.ndarray, np.ndarray]:
-    """Tangents of ``(A, B)`` of :func:`railss.model.statespace.first_order`, per parameter.
-
-    With ``∂(M⁻¹X) = M⁻¹(∂X − ∂M M⁻¹ X)`` for ``X = K, C, R, P, B_f``
-    (``B_f`` is geometric, so only the mass term moves it).
-
-    Parameters
-    ----------
-    eom : EquationsOfMotion
-        The model (diagonal M), as :func:`railss.model.eom.unit_model` builds it.
-    units : Units
-        Its geometry's unit matrices.
-    dk, dc, dm : ndarray
-        :func:`coefficient_tangents`.
-    forces : bool
-        Also the columns of the actuator forces, as ``first_order(forces=True)``.
-
-    Returns
-    -------
-    dA : ndarray, shape (q, 2n, 2n)
-    dB : ndarray, shape (q, 2n, 8) or (q, 2n, 8 + f)
-    """
-    n, q = eom.n_dof, len(dk)
-    minv = 1.0 / np.diag(eom.M)
-    U = units.U.reshape(len(units.U), -1)
-    dK, dC = ((x @ U).reshape(q, n, n) for x in (dk, dc))
-    dR, dP = dk[:, 3, None, None] * units.U_R, dc[:, 3, None, None] * units.U_R
-    inputs = [eom.R, eom.P] + ([eom.Bf] if forces else [])
-    dX = [dR, dP] + ([np.zeros((q, *eom.Bf.shape))] if forces else [])
-
-    def scaled(d, X):  # ∂(M⁻¹X)
-        return minv[:, None] * (d - (dm * minv)[:, :, None] * X)
-
-    dA = np.zeros((q, 2 * n, 2 * n))
-    dA[:, n:, :n] = -scaled(dK, eom.K)
-    dA[:, n:, n:] = -scaled(dC, eom.C)
-    dB = np.zeros((q, 2 * n, sum(X.shape[1] for X in inputs)))
-    dB[:, n:] = np.concatenate([scaled(d, X) for d, X in zip(dX, inputs, strict=True)], axis=2)
-    return dA, dB
