@@ -118,7 +118,12 @@ def comfort_timings(path: str) -> dict:
     """µs per (speed, model) of ``railss.comfort`` of the checkout at ``path``."""
     env = {**os.environ, "PYTHONPATH": path}
     run = subprocess.run(
-        [sys.executable, "-c", _TIMING], env=env, check=True, capture_output=True, text=True
+        [sys.executable, "-c", _TIMING],
+        env=env,
+        cwd=path,  # "-c" puts the working directory first on sys.path: the checkout's own
+        check=True,
+        capture_output=True,
+        text=True,
     )
     return json.loads(run.stdout)
 
