@@ -33,7 +33,12 @@ from .closedloop import ClosedLoop
 from .loopcov import _SHAPING_GAP, _g_fix, _modal, _modal_covariance, loop_covariances
 from .loopint import loop_integrals
 
-__all__ = ["loop_batch_tables", "loop_covariance_batch", "loop_fallback_speeds"]
+__all__ = [
+    "loop_batch_tables",
+    "loop_covariance_batch",
+    "loop_fallback_speeds",
+    "residue_kernel",
+]
 
 
 class _LoopTables(NamedTuple):
@@ -60,6 +65,7 @@ class _LoopTables(NamedTuple):
     rows: np.ndarray  # (n_entries,) row i of each entry
     cols: np.ndarray  # (n_entries,) column j of each entry
     near: np.ndarray  # (k, 2): intervals of u = V Ω (rad/s) where -u meets a fixed pole
+    R: np.ndarray  # (nh + n_complex + 2, 4 m): r_re, -r_im, De, Dd stacked, G_j in one product
 
 
 def loop_batch_tables(cl: ClosedLoop) -> _LoopTables:
@@ -112,7 +118,8 @@ def loop_batch_tables(cl: ClosedLoop) -> _LoopTables:
             near.append([(-q.real - disc**0.5) / g2, (-q.real + disc**0.5) / g2])
     r_re, r_im = r_flat.real.copy(), r_flat[:nC].imag.copy()
     near = np.array(near).reshape(-1, 2)
-    out = _LoopTables(half, nC, lags, T, r_re, r_im, md.De, md.Dd, dist, rows, cols, near)
+    R = np.concatenate([r_re, -r_im, md.De.reshape(1, -1), md.Dd.reshape(1, -1)])
+    out = _LoopTables(half, nC, lags, T, r_re, r_im, md.De, md.Dd, dist, rows, cols, near, R)
     cl.__dict__["_loop_tables"] = out
     return out
 
@@ -149,6 +156,112 @@ def loop_fallback_speeds(cl: ClosedLoop, V, track="poor") -> np.ndarray:
 def _residue_batch(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:
     """Both channels' covariance (n, m, m) at speeds V off the fallback, in chunks.
 
+    :func:`residue_kernel` with every entry of the two diagonal blocks; the
+    cross block is zero.
+    """
+    tb = loop_batch_tables(cl)
+    m, nv = tb.De.shape[1], len(V)
+    X = np.zeros((nv, m, m))  # the cross block stays zero
+    for i in range(0, nv, _BATCH):  # chunks whose work arrays stay in cache
+        entries, shaped = residue_kernel(tb, V[i : i + _BATCH], track, tb.T, tb.rows, tb.cols)
+        entries += shaped
+        X[i : i + _BATCH, tb.rows, tb.cols] = entries
+        X[i : i + _BATCH, tb.cols, tb.rows] = entries
+    return X
+
+
+def residue_kernel(tb: _LoopTables, V: np.ndarray, track, T: np.ndarray, rows, cols):
+    """The two parts of the batched residue form at one chunk of speeds, for any entries.
+
+    Fixed poles p contribute ``e^{p d/V} F(p) F(-p) r_jp G_k(-p)ᵀ``: with the
+    table ``T`` (the lag sums of :func:`loop_batch_tables`, or any fixed
+    linear map of their columns) a chunk of speeds is one product per speed.
+    The shaping poles ``-a``, ``-b`` contribute ``κ_a e^{-Ω_c d} G_j(-a) G_k(a)ᵀ``
+    (likewise b), ``κ_a = g² / ((b - a) 2a (a + b))``, taken at the entries
+    ``(rows, cols)`` of both blocks as ``S[i, j] + S[j, i]``.
+
+    The coefficients are written in place into the rows the table reads (no
+    concatenation), ``G_j`` at the four real points is one product per speed
+    with its direct part ``De_j + s Dd_j`` among the rows (``tb.R``).  Every
+    product is per speed, so that a speed gives bitwise the same alone or in
+    any batch.
+
+    Parameters
+    ----------
+    tb : NamedTuple
+        :func:`loop_batch_tables` of the closed loop.
+    V : ndarray, shape (n,)
+        Speeds, m/s, none of them one of :func:`loop_fallback_speeds`; at most 256.
+    track : float, str or TrackSpectrum
+        A spectrum with a stable factor (:func:`railss.track.excitation.shaping_factor`).
+    T : ndarray, shape (len(tb.T), k)
+        The fixed poles' table, columns of ``tb.T`` or linear maps of them.
+    rows, cols : ndarray of int
+        The entries of the shaping poles' part.
+
+    Returns
+    -------
+    fixed : ndarray, shape (n, k)
+        The fixed poles' part, ``c @ T``.
+    shaped : ndarray, shape (n, len(rows))
+        The shaping poles' part at the entries asked for.
+    """
+    m, nv, p, nC = tb.De.shape[1], len(V), tb.half, tb.n_complex
+    nh = len(p)
+    c2, Oc, Or = shaping_factor(track)  # the spectrum's own shaping poles (eq. 25)
+    a, b = V * Oc, V * Or
+    g2 = c2 * V**3
+    # c = e^{p d / V} F(p) F(-p), F(p) F(-p) = g² / ((a² - p²)(b² - p²)), at the five lags
+    # 0, d1, d2, d1 + d2, 2 d1 + d2 (two exponentials), in the table's rows: per lag the
+    # complex poles as (Re, Im) pairs, then the real poles
+    buf = np.empty((nv, 5, nC + nh))
+    x1, x2 = (tb.lags[1] / V)[:, None], (tb.lags[2] / V)[:, None]
+    parts = [(p[nC:].real, buf[:, :, 2 * nC :])]
+    if nC:
+        parts.append((p[:nC], buf[:, :, : 2 * nC].view(complex)))
+    for q, c in parts:
+        q2 = q * q
+        c0 = c[:, 0]
+        np.multiply((a * a)[:, None] - q2, (b * b)[:, None] - q2, out=c0)
+        np.divide(g2[:, None], c0, out=c0)
+        E1, E2 = np.exp(q * x1), np.exp(q * x2)
+        np.multiply(E1, c0, out=c[:, 1])
+        np.multiply(E2, c0, out=c[:, 2])
+        np.multiply(E2, c[:, 1], out=c[:, 3])
+        np.multiply(E1, c[:, 3], out=c[:, 4])
+    fixed = rowwise_product(buf.reshape(nv, -1), T)
+    # G_j at -a, -b, a, b (real there), the first two times κ_a, κ_b:
+    # Re 1/(s - p) = (s - Re p) / |s - p|², Im 1/(s - p) = Im p / |s - p|², then the
+    # direct part's 1 and s
+    s = np.stack([-a, -b, a, b], axis=1)
+    kappa = np.ones((nv, 4))
+    kappa[:, 0] = g2 / ((b - a) * 2 * a * (a + b))
+    kappa[:, 1] = g2 / ((a - b) * 2 * b * (a + b))
+    dr = s[:, :, None] - p.real
+    den = dr * dr
+    den += p.imag * p.imag
+    np.divide(kappa[:, :, None], den, out=den)
+    L = np.empty((nv, 4, nh + nC + 2))
+    np.multiply(dr, den, out=L[:, :, :nh])
+    np.multiply(den[:, :, :nC], p[:nC].imag, out=L[:, :, nh : nh + nC])
+    L[:, :, -2] = kappa
+    np.multiply(kappa, s, out=L[:, :, -1])
+    G = np.matmul(L, tb.R)  # (nv, 4, 4 m): κ_a G(-a), κ_b G(-b), G(a), G(b)
+    W = np.zeros((2, 4, 4))  # pair weights w e^{-Ω d_jk} of the shaping poles -V Ω_c, -V Ω_r
+    W[:, _PAIR_J, _PAIR_K] = _PAIR_WEIGHT * np.exp(-np.outer([Oc, Or], tb.dist))
+    left = G[:, :2].reshape(nv, 8, m)
+    right = np.empty((nv, 8, m))
+    np.matmul(W[0], G[:, 2].reshape(nv, 4, m), out=right[:, :4])
+    np.matmul(W[1], G[:, 3].reshape(nv, 4, m), out=right[:, 4:])
+    S = np.matmul(np.swapaxes(left, 1, 2), right)
+    shaped = S[:, rows, cols]
+    shaped += S[:, cols, rows]
+    return fixed, shaped
+
+
+def _residue_batch_former(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:
+    """The former arrangement of :func:`_residue_batch` (kept as its reference and baseline).
+
     Fixed poles p contribute ``e^{p d/V} F(p) F(-p) r_jp G_k(-p)ᵀ`` (the
     table, so a chunk of speeds is one matrix product); the shaping poles
     ``-a``, ``-b`` contribute ``κ_a e^{-Ω_c d} G_j(-a) G_k(a)ᵀ`` (likewise b),
@@ -157,7 +270,7 @@ def _residue_batch(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:
     """
     if len(V) > _BATCH:  # chunks whose work arrays stay in cache
         return np.concatenate(
-            [_residue_batch(cl, V[i : i + _BATCH], track) for i in range(0, len(V), _BATCH)]
+            [_residue_batch_former(cl, V[i : i + _BATCH], track) for i in range(0, len(V), _BATCH)]
         )
     tb = loop_batch_tables(cl)
     m, nv, p, nC = tb.De.shape[1], len(V), tb.half, tb.n_complex
