@@ -19,10 +19,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from railss.active.closedloop import closed_loop_of
-from railss.active.loopbatch import loop_covariance_batch
 from railss.active.loopcov import ActuatorRow, actuator_rows, actuator_table
+from railss.active.looppoints import loop_point_batch
 from railss.active.schedule import controller_at, controller_groups
-from railss.covariance.batched import rowwise_product
 from railss.covariance.spectral import spectral_of
 from railss.errors import InputError
 from railss.model.eom import carbody_points, resolve_models
@@ -119,12 +118,10 @@ def rowwise_comfort(
             if controller is None:
                 var[w] = _point_variances(spectral_of(pm, w), speeds, phi, spec, method)
                 continue
-            form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1)
             var[w] = np.empty((len(speeds), len(phi)))
             for Kv, idx in controller_groups(controller, speeds, actuator):
                 cl = closed_loop_of(pm, Kv, standard=w)
-                S, aux = loop_covariance_batch(cl, V[idx], spec, method)
-                var[w][idx] = rowwise_product(S.reshape(len(idx), -1), form.T)
+                var[w][idx], aux = loop_point_batch(cl, V[idx], spec, phi, method)
                 if w == standard:
                     f = len(cl.actuators)
                     found = actuator_rows(cl, [speeds[i] for i in idx], aux)

@@ -61,6 +61,7 @@ STAGES = [
         "active.loopint",
         "active.loopcov",
         "active.loopbatch",
+        "active.looppoints",
         "active.loopgrad",
         "active.actuator_columns",
     ),

@@ -26,7 +26,12 @@ from ..covariance.batched import _BATCH, rowwise_product
 from ..covariance.heap import settle_heap
 from ..track.excitation import closed_loop_track
 from .closedloop import ClosedLoop
-from .loopbatch import loop_batch_tables, loop_covariance_batch, loop_fallback_speeds, residue_kernel
+from .loopbatch import (
+    loop_batch_tables,
+    loop_covariance_batch,
+    loop_fallback_speeds,
+    residue_kernel,
+)
 
 __all__ = ["actuator_entries", "loop_point_batch"]
 
@@ -113,7 +118,7 @@ def loop_point_batch(
     V = np.atleast_1d(np.asarray(V, dtype=float))
     phi = np.ascontiguousarray(phi, dtype=float)
     spec, method = closed_loop_track(track, method)
-    nc, ma, npt = cl.n_carbody, len(cl.aux_names), len(phi)
+    ma, npt = len(cl.aux_names), len(phi)
     ar, ac = actuator_entries(cl)
     var, aux = np.empty((len(V), npt)), np.full((len(V), ma, ma), np.nan)
     if method != "covariance" or not cl.residue_form_ok:

@@ -37,9 +37,9 @@ import numpy as np
 
 from ..active.actuator_columns import ActuatorColumns
 from ..active.closedloop import closed_loop_of
-from ..active.loopbatch import loop_covariance_batch
+from ..active.looppoints import loop_point_batch
 from ..active.schedule import ScheduledController, controller_at, controller_groups
-from ..covariance.batched import covariances, rowwise_product
+from ..covariance.batched import covariances
 from ..covariance.profile import point_variances
 from ..covariance.spectral import SpectralModel, spectral_of
 from ..engine import Engine
@@ -402,15 +402,14 @@ def _comfort_closed_loop(
     for model in models:
         pm = prepare(vehicle, model)
         phi = pm.shapes(xs)
-        form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1)
         var = {}
         found: list = []  # (speed indices, actuator names, actuator covariances) per group
         for w in _weightings(standard, names):
             var[w] = np.empty((len(speeds), len(phi)))
             for Kv, idx in groups:
                 cl = closed_loop_of(pm, Kv, standard=w)
-                S, aux = loop_covariance_batch(cl, V[idx], spec, method)  # its speeds at once
-                var[w][idx] = rowwise_product(S.reshape(len(S), -1), form.T)
+                # its speeds at once, the entries the rows read only
+                var[w][idx], aux = loop_point_batch(cl, V[idx], spec, phi, method)
                 if w == standard:
                     found.append((idx, tuple(cl.actuators), aux))
         columns[model] = _index_columns(var, standard, names, dur)
