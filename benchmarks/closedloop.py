@@ -1,6 +1,13 @@
 """Benchmark of closed-loop comfort: passive, static skyhook, a 20-state controller, the integral.
 
-Run: ``python benchmarks/closedloop.py [--rows]``.  Prints, per (speed, model), the cost
+Run: ``python benchmarks/closedloop.py [--rows | --route] [--former]``.  First, at 1000
+speeds, the former closed-loop route against the present one, side by side in one run
+(``--route``: this table alone): the covariance alone (the former residue kernel
+``_residue_batch_former`` in ``loop_covariance_batch``; the present kernel with the whole
+covariance; the present kernel with the comfort entries only, ``loop_point_batch``) and
+``railss.comfort`` end to end (the former: the whole covariance by the former kernel and
+``phi Σ phiᵀ`` after it, as ``comfort`` did; the present: ``loop_point_batch``).
+``--former`` runs every later table on the former route.  Then, per (speed, model), the cost
 of ``railss.comfort`` (three points, 200 speeds from 1 to 500 km/h) for the
 passive vehicle and with two controllers in the loop, side by side in one run
 and with the ratios to the passive cost, on two footings:
@@ -28,8 +35,10 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # before numpy is imported
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import contextlib
 import sys
 import time
+from unittest import mock
 
 import control as ct
 import numpy as np
@@ -37,14 +46,17 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
 from rowwise_reference import rowwise_comfort  # the former rows
 
+from railss.active import loopbatch
 from railss.active.closedloop import closed_loop
 from railss.active.loopbatch import loop_covariance_batch
 from railss.active.loopcov import loop_covariances, loop_integral
-from railss.covariance.batched import covariance_batch
+from railss.active.looppoints import loop_point_batch
+from railss.covariance.batched import covariance_batch, rowwise_product
 from railss.covariance.spectral import spectral_model
 from railss.model.eom import carbody_points, carbody_shape
 from railss.model.memo import MEMO
 from railss.model.prepared import prepare
+from railss.ride import comfort_index
 from railss.ride.comfort_index import comfort
 from railss.vehicle.params import Vehicle
 
@@ -77,6 +89,58 @@ def controllers() -> dict[str, ct.StateSpace]:
         outputs=["F_sec1", "F_sec2", "F_x13p2"],
     )
     return {"static skyhook": skyhook, "20-state controller": dynamic}
+
+
+def _former_point_batch(cl, V, spec, phi, method="covariance"):
+    """What ``comfort`` did before ``loop_point_batch``: the whole covariance, then phi Σ phiᵀ."""
+    S, aux = loop_covariance_batch(cl, V, spec, method)
+    form = (phi[:, :, None] * phi[:, None, :]).reshape(len(phi), -1)
+    return rowwise_product(S.reshape(len(S), -1), form.T), aux
+
+
+@contextlib.contextmanager
+def former_route():
+    """The former residue kernel and the former comfort assembly, for this block only."""
+    with (
+        mock.patch.object(loopbatch, "_residue_batch", loopbatch._residue_batch_former),
+        mock.patch.object(comfort_index, "loop_point_batch", _former_point_batch),
+    ):
+        yield
+
+
+def _on_former(fn):
+    def run():
+        with former_route():
+            fn()
+
+    return run
+
+
+def route_side_by_side(v, ks, n: int = 1000) -> None:
+    """The former closed-loop route against the present one at ``n`` speeds, footing (a)."""
+    speeds = np.linspace(1, 500, n)
+    V = speeds / 3.6
+    print(f"closed-loop route at {n} speeds, footing (a), CPU us per (speed, model):")
+    print("  model     controller          | covariance: former  whole  points (ratio)"
+          " | comfort: former    new (ratio)")  # fmt: skip
+    for model in ("flexible", "rigid"):
+        phi = prepare(v, model).shapes(np.array([p[1] for p in carbody_points(v)]))
+        for name, K in ks.items():
+            comfort(v, speeds, models=model, controller=K, track=A)
+            cl = closed_loop(v, model, K)
+            fns = {
+                "cov_old": _on_former(lambda cl=cl: loop_covariance_batch(cl, V, A)),
+                "cov_new": lambda cl=cl: loop_covariance_batch(cl, V, A),
+                "pts_new": lambda cl=cl, phi=phi: loop_point_batch(cl, V, A, phi),
+                "old": _on_former(
+                    lambda m=model, K=K: comfort(v, speeds, models=m, controller=K, track=A)
+                ),
+                "new": lambda m=model, K=K: comfort(v, speeds, models=m, controller=K, track=A),
+            }
+            t = {k: x * 1e6 for k, x in side_by_side(fns, n, rounds=9).items()}
+            print(f"  {model:8s}  {name:20s}|          {t['cov_old']:6.2f} {t['cov_new']:6.2f} "
+                  f"{t['pts_new']:6.2f} ({t['cov_old'] / t['pts_new']:4.2f}x) |        "
+                  f"{t['old']:6.2f} {t['new']:6.2f} ({t['old'] / t['new']:4.2f}x)")  # fmt: skip
 
 
 def passive_fresh(v, speeds, model):
@@ -139,6 +203,13 @@ def main() -> None:
         for K in ks.values():
             comfort(v, speeds, models=model, controller=K)
 
+    route_side_by_side(v, ks)
+    if "--route" in sys.argv:  # this table alone
+        return
+    if "--former" in sys.argv:  # every later table on the former route
+        stack = contextlib.ExitStack()
+        stack.enter_context(former_route())
+        print("(the tables below on the former route)")
     columnar_side_by_side(v, ks)
     if "--rows" in sys.argv:  # this table alone
         return

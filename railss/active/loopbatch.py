@@ -13,6 +13,10 @@ each conjugate pair).  Here ``G_j`` carries a direct part
 ``De_j + s Dd_j`` beside its partial fractions (the force feedthrough of
 the controller and the rate inputs ``η'``).
 
+The kernel (:func:`residue_kernel`) computes any fixed linear map of the
+entries, so that :mod:`railss.active.looppoints` asks for the comfort values only;
+``_residue_batch_former`` keeps the former arrangement as its reference and baseline.
+
 Speeds where a shaping pole lies within the relative gap 1e-5 of a fixed
 pole (:func:`loop_fallback_speeds`) take the joint-state form of
 :mod:`railss.active.loopcov` instead, and only those; a closed loop whose residue
@@ -223,7 +227,13 @@ def residue_kernel(tb: _LoopTables, V: np.ndarray, track, T: np.ndarray, rows, c
         q2 = q * q
         c0 = c[:, 0]
         np.multiply((a * a)[:, None] - q2, (b * b)[:, None] - q2, out=c0)
-        np.divide(g2[:, None], c0, out=c0)
+        if c0.dtype == complex:  # g² / z = g² conj(z) / |z|², in real arithmetic
+            z = c0.view(float).reshape(nv, -1, 2)
+            scale = g2[:, None] / (z[..., 0] * z[..., 0] + z[..., 1] * z[..., 1])
+            z[..., 0] *= scale
+            z[..., 1] *= -scale
+        else:
+            np.divide(g2[:, None], c0, out=c0)
         E1, E2 = np.exp(q * x1), np.exp(q * x2)
         np.multiply(E1, c0, out=c[:, 1])
         np.multiply(E2, c0, out=c[:, 2])
@@ -247,12 +257,12 @@ def residue_kernel(tb: _LoopTables, V: np.ndarray, track, T: np.ndarray, rows, c
     L[:, :, -2] = kappa
     np.multiply(kappa, s, out=L[:, :, -1])
     G = np.matmul(L, tb.R)  # (nv, 4, 4 m): κ_a G(-a), κ_b G(-b), G(a), G(b)
-    W = np.zeros((2, 4, 4))  # pair weights w e^{-Ω d_jk} of the shaping poles -V Ω_c, -V Ω_r
-    W[:, _PAIR_J, _PAIR_K] = _PAIR_WEIGHT * np.exp(-np.outer([Oc, Or], tb.dist))
+    # pair weights w e^{-Ω d_jk} of the shaping poles -V Ω_c, -V Ω_r, one block each
+    W = np.zeros((8, 8))
+    decay = _PAIR_WEIGHT * np.exp(-np.outer([Oc, Or], tb.dist))
+    W[_PAIR_J, _PAIR_K], W[4 + _PAIR_J, 4 + _PAIR_K] = decay
     left = G[:, :2].reshape(nv, 8, m)
-    right = np.empty((nv, 8, m))
-    np.matmul(W[0], G[:, 2].reshape(nv, 4, m), out=right[:, :4])
-    np.matmul(W[1], G[:, 3].reshape(nv, 4, m), out=right[:, 4:])
+    right = np.matmul(W, G[:, 2:].reshape(nv, 8, m))
     S = np.matmul(np.swapaxes(left, 1, 2), right)
     shaped = S[:, rows, cols]
     shaped += S[:, cols, rows]
