@@ -38,7 +38,8 @@ def actuator_block(names: Sequence[str], aux: np.ndarray) -> tuple[np.ndarray, .
         The actuators the controller drives, in its output order (``ClosedLoop.actuators``).
     aux : ndarray, shape (n, m, m)
         Covariance of the actuator signals at each of n speeds
-        (:func:`railss.active.loopbatch.loop_covariance_batch`).
+        (:func:`railss.active.loopbatch.loop_covariance_batch`), or only the entries
+        read here (:func:`railss.active.looppoints.loop_point_batch`, NaN elsewhere).
 
     Returns
     -------
@@ -71,7 +72,8 @@ class ActuatorColumns:
         ``(model, speeds_kmh, names, aux)`` in row order: n speeds, the f
         actuators the controller drives (its output order) and the covariance
         ``aux`` of the actuator signals at each speed, shape (n, m, m)
-        (:func:`railss.active.loopbatch.loop_covariance_batch`).
+        (:func:`railss.active.looppoints.loop_point_batch`: the entries
+        :func:`actuator_block` reads, NaN elsewhere).
 
     Attributes
     ----------
