@@ -259,22 +259,18 @@ def run(args: argparse.Namespace) -> int:
         prov.emit_json(data)
     else:
         prov.print(result.table())
-    if args.track_file is not None:  # the spectral reference comes from the fit of eq. (23)
-        _warn_fit(track)
+    if result.fit_check is not None and not result.fit_check.ok:
+        _warn_fit(result)  # the spectral reference came from the fit of eq. (23)
     return 0
 
 
-def _warn_fit(track) -> None:
-    """One stderr line when the record's fit of eq. (23) cannot be used as the reference."""
+def _warn_fit(result) -> None:
+    """One stderr line when the record's fit of eq. (23) could not be used as the reference."""
     import sys
 
-    from ..track.estimate import estimate_track
-
-    check = estimate_track(track).check
-    if check is not None and not check.ok:
-        print(
-            f"railss: warning: {track.source}: the fit of eq. (23) is not usable, so "
-            f"N_MV_spectral, VDV_spectral and cv_time (which come from it) are left out: "
-            f"{check.reason}",
-            file=sys.stderr,
-        )
+    print(
+        f"railss: warning: {result.track_file}: the fit of eq. (23) is not usable, so "
+        f"N_MV_spectral, VDV_spectral and cv_time (which come from it) are left out: "
+        f"{result.fit_check.reason}",
+        file=sys.stderr,
+    )

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from ..track.fitcheck import FitCheck
 from ..track.sampled import TrackProfile
 from ..vehicle.params import Vehicle
 from .actuator_records import ActuatorRecord
@@ -94,6 +95,9 @@ class SimulationResult:
         With a controller in the loop: each actuator's force and the strokes
         ``d_sec1``, ``d_sec2`` over the analysed record, their r.m.s. next to
         the exact values and scatter (:mod:`railss.timedomain.actuator_records`).
+    fit_check : FitCheck or None
+        For a measured record, the judgement of its eq. (23) fit
+        (:class:`railss.track.fitcheck.FitCheck`); None for a random track.
     """
 
     vehicle: Vehicle = field(repr=False)
@@ -120,6 +124,7 @@ class SimulationResult:
     VDV_spectral: np.ndarray
     track_file: str | None = None
     actuators: ActuatorRecord | None = field(default=None, repr=False)
+    fit_check: FitCheck | None = field(default=None, repr=False)
 
     @property
     def duration(self) -> float:

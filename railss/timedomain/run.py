@@ -272,11 +272,10 @@ def _run(plan: _Plan, bar) -> SimulationResult:
     t = plan.dt * np.arange(plan.n_total)
     eta, pos = run_inputs(plan.vehicle, plan.V, t, track, rng=plan.rng)
     bar.update()
-    unusable = False  # a fit of eq. (23) that cannot be used gives no spectral reference
+    check = None  # a fit of eq. (23) that cannot be used gives no spectral reference
     if plan.measured is not None:  # the fit is the spectral reference and gives the scatter
         estimate = estimate_track(plan.measured)
-        track, seed_value = estimate.fitted, None
-        unusable = estimate.check is not None and not estimate.check.ok
+        track, seed_value, check = estimate.fitted, None, estimate.check
     a, a_w = (r[plan.k0 :] for r in accelerations(plan.cascade, eta, plan.dt))
     a_wk = weighted_response(plan.cascade_k, eta, plan.dt)[plan.k0 :]
     bar.update()
@@ -308,7 +307,7 @@ def _run(plan: _Plan, bar) -> SimulationResult:
         "cv_time": cv,
         "VDV_spectral": np.array([r.indices["vdv"] for r in spectral.rows]),
     }
-    if unusable:
+    if check is not None and not check.ok:
         reference = {k: np.full_like(v, np.nan) for k, v in reference.items()}
     return SimulationResult(
         vehicle=plan.vehicle,
@@ -332,5 +331,6 @@ def _run(plan: _Plan, bar) -> SimulationResult:
         VDV=vibration_dose(a_wk, plan.dt),
         track_file=None if plan.measured is None else (plan.measured.source or "(samples)"),
         actuators=actuators,
+        fit_check=check,
         **reference,
     )
