@@ -4,11 +4,14 @@ Run: ``python benchmarks/comfort.py [--base DIR]``.  Prints its figures; nothing
 The first table puts the columnar result (arrays, rows made on demand) next to
 the former row-by-row result (tests/rowwise_reference.py, a frozen copy of
 that code fed by the same covariances), both timed in this run, with the
-covariance alone beside them.
+covariance alone beside them (the whole Σ, ``covariance_batch``, and the variances
+at the points that ``comfort`` asks for, ``point_variance_batch``).
 With ``--base DIR`` (a checkout of an earlier commit, e.g.
-``git worktree add --detach /tmp/base main~3``) the first table puts
-``railss.comfort`` of that checkout next to this one's, both timed in this run
-(the base in a subprocess with ``PYTHONPATH=DIR``, in turns with this one).
+``git worktree add --detach /tmp/base main~3``) the next table puts
+``railss.comfort`` of that checkout next to this one's, passive and with the two
+controllers of ``benchmarks/closedloop.py`` (a static skyhook, a 20-state
+controller), at 1 and 1000 speeds, both timed in this run (each in a fresh
+subprocess, the base with ``PYTHONPATH=DIR``, in turns).
 
 Times are CPU seconds of this process (``time.process_time``, best of several
 runs) with one BLAS thread, so that other work on a shared machine inflates
@@ -36,7 +39,7 @@ from scipy.optimize import minimize_scalar
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
 from rowwise_reference import rowwise_comfort  # the former rows
 
-from railss.covariance.batched import covariance_batch
+from railss.covariance.batched import covariance_batch, point_variance_batch
 from railss.covariance.integral import covariance_integral
 from railss.covariance.spectral import covariance_residue, spectral_model, spectral_of
 from railss.covariance.stacked import stack_prepare
@@ -98,18 +101,22 @@ _TIMING = """
 import os, json, sys, time
 import numpy as np
 import railss
+sys.path.insert(0, "benchmarks")
+from closedloop import controllers  # the static skyhook and the 20-state controller
 v = railss.Vehicle()
+loops = {"passive": None, **controllers()}
 out = {}
 for model in ("flexible", "rigid"):
-    for n in (1, 1000):
-        speeds = np.linspace(1.0, 500.0, n) if n > 1 else np.array([250.0])
-        railss.comfort(v, speeds, models=model)
-        best = float("inf")
-        for _ in range(21 if n == 1 else 7):
-            t = time.process_time()
-            railss.comfort(v, speeds, models=model)
-            best = min(best, time.process_time() - t)
-        out[f"{model} {n}"] = best / n * 1e6
+    for name, K in loops.items():
+        for n in (1, 1000):
+            speeds = np.linspace(1.0, 500.0, n) if n > 1 else np.array([250.0])
+            railss.comfort(v, speeds, models=model, controller=K)
+            best = float("inf")
+            for _ in range(21 if n == 1 else 7):
+                t = time.process_time()
+                railss.comfort(v, speeds, models=model, controller=K)
+                best = min(best, time.process_time() - t)
+            out[f"{model}|{name}|{n}"] = best / n * 1e6
 print(json.dumps(out))
 """
 
@@ -138,8 +145,8 @@ def side_by_side(base: str, rounds: int = 3) -> None:
                 into[key] = min(into.get(key, float("inf")), value)
     print(f"comfort(), 3 points, us per (speed, model): base {base} | this checkout | ratio")
     for key in old:
-        model, n = key.split()
-        print(f"  {model:8s} {int(n):5d} speeds: {old[key]:8.2f} | {new[key]:8.2f} | "
+        model, loop, n = key.split("|")
+        print(f"  {model:8s} {loop:20s} {int(n):5d} speeds: {old[key]:8.2f} | {new[key]:8.2f} | "
               f"{old[key] / new[key]:5.2f}x")  # fmt: skip
 
 
@@ -156,19 +163,21 @@ def columnar_side_by_side(n: int = 1000) -> None:
     """The columnar ``comfort`` against the former rows at ``n`` speeds, us per (speed, model)."""
     v, speeds = Vehicle(), np.linspace(1.0, 500.0, n)
     print(f"comfort(), 3 points, {n} speeds, us per (speed, model), CPU time:")
-    print("  model     covariance | former rows | columnar (ratio) | columnar + to_dict()")
+    print("  model     covariance | points | former rows | columnar (ratio) | columnar + to_dict()")
     for model in ("flexible", "rigid"):
         sm = spectral_model(v, model, "en12299")
         comfort(v, speeds, models=model)
+        phi = carbody_shape(v, [p[1] for p in carbody_points(v)], model_bending(model, v))
         fns = {
             "cov": lambda sm=sm: covariance_batch(sm, speeds / 3.6, A),
+            "points": lambda sm=sm, phi=phi: point_variance_batch(sm, speeds / 3.6, A, phi),
             "old": lambda m=model: rowwise_comfort(speeds, models=m, track=A, vehicle=v),
             "new": lambda m=model: comfort(v, speeds, models=m, track=A),
             "dict": lambda m=model: comfort(v, speeds, models=m, track=A).to_dict(),
         }
         t = {k: x / n * 1e6 for k, x in in_turns(fns).items()}
-        print(f"  {model:8s} {t['cov']:10.2f} | {t['old']:11.2f} | {t['new']:8.2f} "
-              f"({t['old'] / t['new']:4.2f}x) | {t['dict']:8.2f}")  # fmt: skip
+        print(f"  {model:8s} {t['cov']:10.2f} | {t['points']:6.2f} | {t['old']:11.2f} | "
+              f"{t['new']:8.2f} ({t['old'] / t['new']:4.2f}x) | {t['dict']:8.2f}")  # fmt: skip
 
 
 def main() -> None:

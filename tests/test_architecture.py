@@ -45,10 +45,15 @@ STAGES = [
     ),
     ("standards.en12299", "standards.iso2631", "standards.sperling"),
     ("standards.weighting", "standards.indices"),
-    ("covariance.tables", "covariance.lyapunov", "covariance.spectral"),
-    ("covariance.heap", "covariance.batched", "covariance.stacked", "covariance.integral"),
+    ("covariance.tables", "covariance.kernel", "covariance.lyapunov", "covariance.spectral"),
     (
+        "covariance.heap",
         "covariance.profile",
+        "covariance.batched",
+        "covariance.stacked",
+        "covariance.integral",
+    ),
+    (
         "covariance.band",
         "covariance.gradient",
         "covariance.gradient_batch",

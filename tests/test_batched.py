@@ -99,7 +99,7 @@ def test_vehicle_with_coinciding_poles_takes_lyapunov_at_every_speed():
 def test_lag_groups_are_the_axle_pair_distances():
     # five distinct lags 0, 2a_b, 2(a_c - a_b), 2a_c, 2(a_c + a_b) for the ten pairs j <= k
     for vehicle in (Vehicle(), perturbed_vehicle(3)):
-        tb = spectral_model(vehicle, "rigid").batch_tables
+        tb = spectral_model(vehicle, "rigid").batch_tables.kernel
         off = axle_offsets(vehicle)
         np.testing.assert_allclose(tb.lags[_PAIR_LAG], off[_PAIR_J] - off[_PAIR_K], rtol=1e-15)
         a_c, a_b = vehicle.a_c, vehicle.a_b

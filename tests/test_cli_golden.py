@@ -2,7 +2,12 @@
 
 The stored copies in tests/data/cli were written by ``railss`` before the stages
 were prepared once and handed down (the prepared model of railss.model.prepared);
-any change of a number, a digit or a space in these outputs fails here.
+any change of a number, a digit or a space in these outputs fails here.  The two
+JSON copies were written again when the batched residue form moved to one kernel
+for the passive vehicle and the closed loop (railss.covariance.kernel): its
+arithmetic moved N_MV and a_w_rms by at most 4.7e-16 relative and any number by
+at most 8.9e-16 absolute (the sweep's model_error, a difference of two such
+numbers, by up to 1.4e-13 relative); the text outputs, rounded, did not change.
 
 The only permitted differences are the provenance railss adds to every output:
 the one header line that starts every text output, the top-level ``"inputs"``

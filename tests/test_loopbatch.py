@@ -85,13 +85,13 @@ def test_loop_fallback_speeds_follow_the_one_speed_rule():
 
 
 def test_a_speed_gives_the_same_alone_as_in_any_batch():
-    # 600 speeds: three chunks of the batched product, fallback speeds among them
+    # 600 speeds: two chunks of the batched product, fallback speeds among them
     cl = closed_loop(Vehicle(), "flexible", dynamic_controller(scale=0.5))
     V = np.sort(np.concatenate([np.geomspace(0.5, 600.0, 600 - 3), _crossing_speeds(cl)[:3]]))
     V = V / 3.6
     acc, aux = loop_covariance_batch(cl, V, A_POOR)
     assert loop_fallback_speeds(cl, V).any()
-    for i in (0, 255, 256, 300, 599, *np.flatnonzero(loop_fallback_speeds(cl, V))):
+    for i in (0, 255, 256, 300, 499, 500, 599, *np.flatnonzero(loop_fallback_speeds(cl, V))):
         a, x = loop_covariance_batch(cl, V[i : i + 1], A_POOR)
         np.testing.assert_array_equal(a[0], acc[i])
         np.testing.assert_array_equal(x[0], aux[i])

@@ -124,11 +124,15 @@ def test_point_entries_against_the_one_speed_route_and_the_lyapunov_form():
 def test_point_entries_of_a_speed_are_the_same_alone_as_in_any_batch():
     v = Vehicle()
     cl = closed_loop(v, "flexible", dynamic_controller(scale=0.5))
-    V = _speeds(cl, 600) / 3.6  # three chunks, fallback speeds among them
+    V = _speeds(cl, 600) / 3.6  # two chunks of the kernel, fallback speeds among them
     phi = carbody_shape(v, [0.0, v.L / 2, v.L], model_bending("flexible", v))
     var, aux = loop_point_batch(cl, V, A_POOR, phi)
     assert loop_fallback_speeds(cl, V).any()
-    for k in (0, 255, 256, 300, 599, *np.flatnonzero(loop_fallback_speeds(cl, V))[:2]):
+    for k in (0, 255, 256, 300, 499, 500, 599, *np.flatnonzero(loop_fallback_speeds(cl, V))[:2]):
         a, x = loop_point_batch(cl, V[k : k + 1], A_POOR, phi)
         np.testing.assert_array_equal(a[0], var[k])
         np.testing.assert_array_equal(x[0], aux[k])
+    for part in (slice(3, 10), slice(5, 14), slice(495, 510)):  # other places in a block
+        a, x = loop_point_batch(cl, V[part], A_POOR, phi)
+        np.testing.assert_array_equal(a, var[part])
+        np.testing.assert_array_equal(x, aux[part])

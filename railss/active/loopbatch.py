@@ -7,15 +7,15 @@ form).  The closed-loop and Wa·Wb poles ``p`` are fixed, so the sum over
 the second pole of a pair, ``G_k(-p)``, and the sum over the axle pairs of
 each of the five distinct lags form tables built once per closed loop
 (:func:`loop_batch_tables`); the covariance at a chunk of speeds is then one
-matrix product, plus the shaping poles' terms, which need the closed-loop
-``G_j`` at four real points per speed (real arithmetic over one pole of
-each conjugate pair).  Here ``G_j`` carries a direct part
+product per speed, plus the shaping poles' terms, which need the closed-loop
+``G_j`` at four real points per speed.  Here ``G_j`` carries a direct part
 ``De_j + s Dd_j`` beside its partial fractions (the force feedthrough of
 the controller and the rate inputs ``η'``).
 
-The kernel (:func:`residue_kernel`) computes any fixed linear map of the
-entries, so that :mod:`railss.active.looppoints` asks for the comfort values only;
-``_residue_batch_former`` keeps the former arrangement as its reference and baseline.
+The arithmetic is the passive vehicle's kernel (:mod:`railss.covariance.kernel`),
+which computes any fixed linear map of the entries, so that
+:mod:`railss.active.looppoints` asks for the comfort values only;
+``_residue_batch_former`` keeps an earlier arrangement as a reference and baseline.
 
 Speeds where a shaping pole lies within the relative gap 1e-5 of a fixed
 pole (:func:`loop_fallback_speeds`) take the joint-state form of
@@ -29,9 +29,17 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..covariance.batched import _BATCH, rowwise_product
+from ..covariance.batched import _BATCH
 from ..covariance.heap import settle_heap
-from ..covariance.tables import _LAG_WEIGHTS, _PAIR_J, _PAIR_K, _PAIR_WEIGHT, _interleave
+from ..covariance.kernel import residue_kernel, rowwise_product, shaped_entries
+from ..covariance.tables import (
+    _LAG_WEIGHTS,
+    _PAIR_J,
+    _PAIR_K,
+    _PAIR_WEIGHT,
+    KernelTables,
+    _interleave,
+)
 from ..track.excitation import closed_loop_track, shaping_factor
 from .closedloop import ClosedLoop
 from .loopcov import _SHAPING_GAP, _g_fix, _modal, _modal_covariance, loop_covariances
@@ -41,7 +49,6 @@ __all__ = [
     "loop_batch_tables",
     "loop_covariance_batch",
     "loop_fallback_speeds",
-    "residue_kernel",
 ]
 
 
@@ -69,7 +76,7 @@ class _LoopTables(NamedTuple):
     rows: np.ndarray  # (n_entries,) row i of each entry
     cols: np.ndarray  # (n_entries,) column j of each entry
     near: np.ndarray  # (k, 2): intervals of u = V Ω (rad/s) where -u meets a fixed pole
-    R: np.ndarray  # (nh + n_complex + 2, 4 m): r_re, -r_im, De, Dd stacked, G_j in one product
+    kernel: KernelTables  # poles, lags, residues and direct parts of G_j, distances
 
 
 def loop_batch_tables(cl: ClosedLoop) -> _LoopTables:
@@ -122,8 +129,12 @@ def loop_batch_tables(cl: ClosedLoop) -> _LoopTables:
             near.append([(-q.real - disc**0.5) / g2, (-q.real + disc**0.5) / g2])
     r_re, r_im = r_flat.real.copy(), r_flat[:nC].imag.copy()
     near = np.array(near).reshape(-1, 2)
-    R = np.concatenate([r_re, -r_im, md.De.reshape(1, -1), md.Dd.reshape(1, -1)])
-    out = _LoopTables(half, nC, lags, T, r_re, r_im, md.De, md.Dd, dist, rows, cols, near, R)
+    # the kernel's rows of G_j: Re r, -Im r of each complex pole in turn, the real poles, De, Dd
+    R = np.empty((nC + nh + 2, 4 * m))
+    R[: 2 * nC : 2], R[1 : 2 * nC : 2], R[2 * nC : nC + nh] = r_re[:nC], -r_im, r_re[nC:]
+    R[-2], R[-1] = md.De.reshape(-1), md.Dd.reshape(-1)
+    kernel = KernelTables(half, nC, lags, R, 2, dist)
+    out = _LoopTables(half, nC, lags, T, r_re, r_im, md.De, md.Dd, dist, rows, cols, near, kernel)
     cl.__dict__["_loop_tables"] = out
     return out
 
@@ -160,113 +171,19 @@ def loop_fallback_speeds(cl: ClosedLoop, V, track="poor") -> np.ndarray:
 def _residue_batch(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:
     """Both channels' covariance (n, m, m) at speeds V off the fallback, in chunks.
 
-    :func:`residue_kernel` with every entry of the two diagonal blocks; the
-    cross block is zero.
+    :func:`railss.covariance.kernel.residue_kernel` with every entry of the
+    two diagonal blocks; the cross block is zero.
     """
     tb = loop_batch_tables(cl)
     m, nv = tb.De.shape[1], len(V)
+    shaping = shaping_factor(track)  # the spectrum's own shaping poles (eq. 25)
     X = np.zeros((nv, m, m))  # the cross block stays zero
     for i in range(0, nv, _BATCH):  # chunks whose work arrays stay in cache
-        entries, shaped = residue_kernel(tb, V[i : i + _BATCH], track, tb.T, tb.rows, tb.cols)
-        entries += shaped
-        X[i : i + _BATCH, tb.rows, tb.cols] = entries
-        X[i : i + _BATCH, tb.cols, tb.rows] = entries
+        fixed, left, right = residue_kernel(tb.kernel, V[i : i + _BATCH], shaping, tb.T)
+        fixed += shaped_entries(left, right, tb.rows, tb.cols)
+        X[i : i + _BATCH, tb.rows, tb.cols] = fixed
+        X[i : i + _BATCH, tb.cols, tb.rows] = fixed
     return X
-
-
-def residue_kernel(tb: _LoopTables, V: np.ndarray, track, T: np.ndarray, rows, cols):
-    """The two parts of the batched residue form at one chunk of speeds, for any entries.
-
-    Fixed poles p contribute ``e^{p d/V} F(p) F(-p) r_jp G_k(-p)ᵀ``: with the
-    table ``T`` (the lag sums of :func:`loop_batch_tables`, or any fixed
-    linear map of their columns) a chunk of speeds is one product per speed.
-    The shaping poles ``-a``, ``-b`` contribute ``κ_a e^{-Ω_c d} G_j(-a) G_k(a)ᵀ``
-    (likewise b), ``κ_a = g² / ((b - a) 2a (a + b))``, taken at the entries
-    ``(rows, cols)`` of both blocks as ``S[i, j] + S[j, i]``.
-
-    The coefficients are written in place into the rows the table reads (no
-    concatenation), ``G_j`` at the four real points is one product per speed
-    with its direct part ``De_j + s Dd_j`` among the rows (``tb.R``).  Every
-    product is per speed, so that a speed gives bitwise the same alone or in
-    any batch.
-
-    Parameters
-    ----------
-    tb : NamedTuple
-        :func:`loop_batch_tables` of the closed loop.
-    V : ndarray, shape (n,)
-        Speeds, m/s, none of them one of :func:`loop_fallback_speeds`; at most 256.
-    track : float, str or TrackSpectrum
-        A spectrum with a stable factor (:func:`railss.track.excitation.shaping_factor`).
-    T : ndarray, shape (len(tb.T), k)
-        The fixed poles' table, columns of ``tb.T`` or linear maps of them.
-    rows, cols : ndarray of int
-        The entries of the shaping poles' part.
-
-    Returns
-    -------
-    fixed : ndarray, shape (n, k)
-        The fixed poles' part, ``c @ T``.
-    shaped : ndarray, shape (n, len(rows))
-        The shaping poles' part at the entries asked for.
-    """
-    m, nv, p, nC = tb.De.shape[1], len(V), tb.half, tb.n_complex
-    nh = len(p)
-    c2, Oc, Or = shaping_factor(track)  # the spectrum's own shaping poles (eq. 25)
-    a, b = V * Oc, V * Or
-    g2 = c2 * V**3
-    # c = e^{p d / V} F(p) F(-p), F(p) F(-p) = g² / ((a² - p²)(b² - p²)), at the five lags
-    # 0, d1, d2, d1 + d2, 2 d1 + d2 (two exponentials), in the table's rows: per lag the
-    # complex poles as (Re, Im) pairs, then the real poles
-    buf = np.empty((nv, 5, nC + nh))
-    x1, x2 = (tb.lags[1] / V)[:, None], (tb.lags[2] / V)[:, None]
-    parts = [(p[nC:].real, buf[:, :, 2 * nC :])]
-    if nC:
-        parts.append((p[:nC], buf[:, :, : 2 * nC].view(complex)))
-    for q, c in parts:
-        q2 = q * q
-        c0 = c[:, 0]
-        np.multiply((a * a)[:, None] - q2, (b * b)[:, None] - q2, out=c0)
-        if c0.dtype == complex:  # g² / z = g² conj(z) / |z|², in real arithmetic
-            z = c0.view(float).reshape(nv, -1, 2)
-            scale = g2[:, None] / (z[..., 0] * z[..., 0] + z[..., 1] * z[..., 1])
-            z[..., 0] *= scale
-            z[..., 1] *= -scale
-        else:
-            np.divide(g2[:, None], c0, out=c0)
-        E1, E2 = np.exp(q * x1), np.exp(q * x2)
-        np.multiply(E1, c0, out=c[:, 1])
-        np.multiply(E2, c0, out=c[:, 2])
-        np.multiply(E2, c[:, 1], out=c[:, 3])
-        np.multiply(E1, c[:, 3], out=c[:, 4])
-    fixed = rowwise_product(buf.reshape(nv, -1), T)
-    # G_j at -a, -b, a, b (real there), the first two times κ_a, κ_b:
-    # Re 1/(s - p) = (s - Re p) / |s - p|², Im 1/(s - p) = Im p / |s - p|², then the
-    # direct part's 1 and s
-    s = np.stack([-a, -b, a, b], axis=1)
-    kappa = np.ones((nv, 4))
-    kappa[:, 0] = g2 / ((b - a) * 2 * a * (a + b))
-    kappa[:, 1] = g2 / ((a - b) * 2 * b * (a + b))
-    dr = s[:, :, None] - p.real
-    den = dr * dr
-    den += p.imag * p.imag
-    np.divide(kappa[:, :, None], den, out=den)
-    L = np.empty((nv, 4, nh + nC + 2))
-    np.multiply(dr, den, out=L[:, :, :nh])
-    np.multiply(den[:, :, :nC], p[:nC].imag, out=L[:, :, nh : nh + nC])
-    L[:, :, -2] = kappa
-    np.multiply(kappa, s, out=L[:, :, -1])
-    G = np.matmul(L, tb.R)  # (nv, 4, 4 m): κ_a G(-a), κ_b G(-b), G(a), G(b)
-    # pair weights w e^{-Ω d_jk} of the shaping poles -V Ω_c, -V Ω_r, one block each
-    W = np.zeros((8, 8))
-    decay = _PAIR_WEIGHT * np.exp(-np.outer([Oc, Or], tb.dist))
-    W[_PAIR_J, _PAIR_K], W[4 + _PAIR_J, 4 + _PAIR_K] = decay
-    left = G[:, :2].reshape(nv, 8, m)
-    right = np.matmul(W, G[:, 2:].reshape(nv, 8, m))
-    S = np.matmul(np.swapaxes(left, 1, 2), right)
-    shaped = S[:, rows, cols]
-    shaped += S[:, cols, rows]
-    return fixed, shaped
 
 
 def _residue_batch_former(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:

@@ -5,13 +5,14 @@ acceleration's variance ``phi(x) Σ phi(x)ᵀ`` at each point and, of the
 actuator signals, the forces' and strokes' variances and each actuator's
 ``E[F v]`` (:func:`railss.active.actuator_columns.actuator_block`).  Each is
 a fixed linear map of the entries of the batched residue form
-(:func:`railss.active.loopbatch.residue_kernel`), so the map is applied to
+(:func:`railss.covariance.kernel.residue_kernel`), so the map is applied to
 the fixed poles' table once per closed loop and set of points, and each
 speed's product has as many columns as there are values asked for (3 points
 and 6-8 actuator entries, against the 31-46 entries of the two blocks).
-The shaping poles' part is taken at the entries the values need and mapped
-the same way.  Speeds of :func:`railss.active.loopbatch.loop_fallback_speeds`,
-ill-conditioned loops and the Lyapunov and integral methods take
+The shaping poles' part is taken with ``G_j`` at the points and at the
+actuator signals, at the entries the values read.  Speeds of
+:func:`railss.active.loopbatch.loop_fallback_speeds`, ill-conditioned loops
+and the Lyapunov and integral methods take
 :func:`railss.active.loopbatch.loop_covariance_batch` and read the same
 values from it.
 """
@@ -22,16 +23,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..covariance.batched import _BATCH, rowwise_product
+from ..covariance.batched import _BATCH
 from ..covariance.heap import settle_heap
-from ..track.excitation import closed_loop_track
+from ..covariance.kernel import residue_kernel, shaped_entries
+from ..covariance.tables import KernelTables
+from ..track.excitation import closed_loop_track, shaping_factor
 from .closedloop import ClosedLoop
-from .loopbatch import (
-    loop_batch_tables,
-    loop_covariance_batch,
-    loop_fallback_speeds,
-    residue_kernel,
-)
+from .loopbatch import loop_batch_tables, loop_covariance_batch, loop_fallback_speeds
 
 __all__ = ["actuator_entries", "loop_point_batch"]
 
@@ -56,12 +54,12 @@ def actuator_entries(cl: ClosedLoop) -> tuple[np.ndarray, np.ndarray]:
 
 
 class _PointTables(NamedTuple):
-    """The fixed poles' table mapped to the values asked for, and the shaping entries."""
+    """The kernel's tables mapped to the values asked for."""
 
+    kernel: KernelTables  # G_j at the points and at the actuator signals the values read
     T: np.ndarray  # (rows of the lag table, n_points + n_aux)
-    rows: np.ndarray  # entries of the shaping poles' part: the acceleration block's, then aux
-    cols: np.ndarray
-    form: np.ndarray  # (n_acc_entries, n_points): entry -> variance at each point
+    u: np.ndarray  # the outputs (u, w) of each value: (p, p) at a point, then the actuator
+    w: np.ndarray  # entries (i, i) and (F_i, v_i), in the order of actuator_entries
 
 
 def _point_tables(cl: ClosedLoop, phi: np.ndarray) -> _PointTables:
@@ -70,7 +68,7 @@ def _point_tables(cl: ClosedLoop, phi: np.ndarray) -> _PointTables:
     if cached is not None:
         return cached
     tb = loop_batch_tables(cl)
-    nc = cl.n_carbody
+    nc, m = cl.n_carbody, tb.De.shape[1]
     acc = tb.rows < nc  # the acceleration block's entries i <= j come first
     ra, ca = tb.rows[acc], tb.cols[acc]
     # phi Σ phiᵀ = Σ_{i <= j} (2 - δ_ij) phi_i phi_j Σ_ij
@@ -79,11 +77,16 @@ def _point_tables(cl: ClosedLoop, phi: np.ndarray) -> _PointTables:
     where = {(int(i), int(j)): n for n, (i, j) in enumerate(zip(tb.rows, tb.cols, strict=True))}
     aux = np.array([where[(nc + int(i), nc + int(j))] for i, j in zip(ar, ac, strict=True)])
     T = np.concatenate([tb.T[:, acc] @ form, tb.T[:, aux]], axis=1)
-    out = _PointTables(
-        T, np.concatenate([ra, tb.rows[aux]]), np.concatenate([ca, tb.cols[aux]]), form
-    )
-    cl.__dict__[key] = out
-    return out
+    # G_j's outputs: the points (phi of the accelerations), then the actuator signals
+    out = np.zeros((m, len(phi) + m - nc))
+    out[:nc, : len(phi)] = phi.T
+    out[nc:, len(phi) :] = np.eye(m - nc)
+    R = (tb.kernel.R.reshape(-1, 4, m) @ out).reshape(len(tb.kernel.R), -1)
+    npt = len(phi)
+    u, w = np.concatenate([np.arange(npt), npt + ar]), np.concatenate([np.arange(npt), npt + ac])
+    result = _PointTables(tb.kernel._replace(R=R), T, u, w)
+    cl.__dict__[key] = result
+    return result
 
 
 def loop_point_batch(
@@ -132,14 +135,12 @@ def loop_point_batch(
         aux[np.flatnonzero(slow)[:, None], ar, ac] = X[:, ar, ac]
     fast = np.flatnonzero(~slow)
     if len(fast):
-        tb, pt = loop_batch_tables(cl), _point_tables(cl, phi)
-        na = pt.form.shape[0]
+        pt, shaping = _point_tables(cl, phi), shaping_factor(spec)
         values = np.empty((len(fast), npt + len(ar)))
         for i in range(0, len(fast), _BATCH):  # chunks whose work arrays stay in cache
             idx = fast[i : i + _BATCH]
-            fixed, shaped = residue_kernel(tb, V[idx], spec, pt.T, pt.rows, pt.cols)
-            fixed[:, :npt] += rowwise_product(shaped[:, :na], pt.form)
-            fixed[:, npt:] += shaped[:, na:]
+            fixed, left, right = residue_kernel(pt.kernel, V[idx], shaping, pt.T)
+            fixed += shaped_entries(left, right, pt.u, pt.w)
             values[i : i + _BATCH] = fixed
         var[fast] = values[:, :npt]
         aux[fast[:, None], ar, ac] = values[:, npt:]

@@ -5,9 +5,13 @@ speed (Ω_c, Ω_r those of the track's eq. (23) spectrum,
 :func:`railss.track.excitation.shaping_factor`).  For the vehicle and weighting
 poles the sum over the second pole of a pair is ``G_k(-p)``, a
 speed-independent table, and the ten axle pairs have five distinct lags,
-so the covariance at every speed is one matrix product
-(:func:`covariance_batch`); it agrees with the one-speed
+so the covariance at a speed is one product with that table plus the
+shaping poles' part (:func:`covariance_batch`, by the kernel of
+:mod:`railss.covariance.kernel`); it agrees with the one-speed
 :func:`railss.covariance.spectral.covariance_residue` to rounding.
+:func:`point_variance_batch` folds the shapes of fixed points into the
+tables, for the variances at the points alone (what :func:`railss.comfort`
+reads).
 """
 
 from __future__ import annotations
@@ -17,8 +21,10 @@ import numpy as np
 from ..track.excitation import shaping_factor
 from .heap import settle_heap
 from .integral import covariance_integral
+from .kernel import residue_kernel, rowwise_product, shaped_diagonal, shaped_entries
+from .profile import point_variances
 from .spectral import SpectralModel, covariance_lyapunov
-from .tables import _PAIR_J, _PAIR_K, _PAIR_WEIGHT, GAP, _BatchTables
+from .tables import GAP, KernelTables, _BatchTables, take_rows
 
 __all__ = [
     "batch_tables",
@@ -26,6 +32,7 @@ __all__ = [
     "covariance_rows",
     "covariances",
     "fallback_speeds",
+    "point_variance_batch",
     "rowwise_product",
 ]
 
@@ -46,14 +53,6 @@ def batch_tables(sm: SpectralModel) -> _BatchTables:
         the intervals of ``V Ω`` of the Lyapunov fallback (whatever the track).
     """
     return sm.batch_tables
-
-
-def _shaping_weights(tb: _BatchTables, Oc: float, Or: float) -> np.ndarray:
-    """(..., 2, 4, 4): pair weights ``w e^{-Ω d_jk}`` of the shaping poles -V Ω_c, -V Ω_r."""
-    W = np.zeros((*tb.dist.shape[:-1], 2, 4, 4))
-    decay = np.exp(-np.array([[Oc], [Or]]) * tb.dist[..., None, :])
-    W[..., _PAIR_J, _PAIR_K] = _PAIR_WEIGHT * decay
-    return W
 
 
 def fallback_speeds(sm: SpectralModel, V, track="poor") -> np.ndarray:
@@ -90,27 +89,7 @@ def fallback_speeds(sm: SpectralModel, V, track="poor") -> np.ndarray:
     return near
 
 
-def rowwise_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a @ b`` with each row computed the same way whatever the number of rows.
-
-    A matrix-matrix product rounds a row differently (in the last bit)
-    depending on how many rows there are and where the row falls in the
-    blocks of the BLAS kernels; a stack of row-by-matrix products does not,
-    so that a speed gives bitwise the same result alone or in any batch.
-
-    Parameters
-    ----------
-    a : ndarray, shape (m, k)
-    b : ndarray, shape (k, n)
-
-    Returns
-    -------
-    ndarray, shape (m, n)
-    """
-    return np.matmul(a[:, None, :], b)[:, 0]
-
-
-_BATCH = 256  # speeds per chunk in covariance_batch
+_BATCH = 500  # speeds per chunk of the kernel (railss.covariance.kernel)
 
 
 def covariance_batch(sm: SpectralModel, V, A) -> np.ndarray:
@@ -125,8 +104,8 @@ def covariance_batch(sm: SpectralModel, V, A) -> np.ndarray:
     * vehicle and weighting poles contribute
       ``e^{p d / V} F(p) F(−p) r_jp G_k(−p)ᵀ``, where ``G_k(−p)`` (the
       partial-fraction sum over the second pole) and the sum over the axle
-      pairs of one distance form a speed-independent table, so all speeds
-      are one matrix product;
+      pairs of one distance form a speed-independent table, so each speed
+      is one product with it (:mod:`railss.covariance.kernel`);
     * the shaping poles ``−a`` and ``−b`` contribute
       ``κ e^{−Ω d} G_j(∓a) G_k(±a)ᵀ`` with ``κ = g² / ((b − a) 2a (a + b))``
       (likewise for b), which needs G at four real points per speed.
@@ -150,10 +129,6 @@ def covariance_batch(sm: SpectralModel, V, A) -> np.ndarray:
     """
     V = np.atleast_1d(np.asarray(V, dtype=float))
     settle_heap()  # the chunks' temporaries from the heap, not fresh pages (railss.covariance.heap)
-    if len(V) > _BATCH:  # chunks whose work arrays stay in cache
-        return np.concatenate(
-            [covariance_batch(sm, V[i : i + _BATCH], A) for i in range(0, len(V), _BATCH)]
-        )
     nc, n = sm.n_carbody, len(V)
     out = np.empty((n, nc, nc))
     c0, Oc, Or = shaping_factor(A)
@@ -173,9 +148,9 @@ def covariance_rows(tables: _BatchTables, V: np.ndarray, A) -> np.ndarray:
     Parameters
     ----------
     tables : NamedTuple
-        The fields of :func:`batch_tables` but ``near``, each with a leading
-        axis of the rows (:func:`stack_tables`, indexed by the vehicle of
-        each row).
+        :func:`batch_tables` but ``near``, each array with a leading axis of
+        the rows (:func:`railss.covariance.tables.stack_tables`, indexed by
+        the vehicle of each row).
     V : ndarray, shape (m,)
         Speed of each row, m/s; none of them a speed of :func:`fallback_speeds`
         for its vehicle.
@@ -194,46 +169,78 @@ def covariance_rows(tables: _BatchTables, V: np.ndarray, A) -> np.ndarray:
 
 def _residue_rows(tb: _BatchTables, Vf: np.ndarray, c0: float, Oc: float, Or: float):
     """Σ at the speeds Vf from the tables, shared (one vehicle) or one per speed."""
-    nc = tb.r_half.shape[-1] // 4
-    m, p = len(Vf), tb.half
-    nh = p.shape[-1]
-    a, b = Vf * Oc, Vf * Or
-    g2 = c0 * Vf**3
-    # vehicle and weighting poles: c[speed, (lag, pole)] @ T, with
-    # c = e^{p d / V} F(p) F(-p) and F(p) F(-p) = g² / ((a² - p²)(b² - p²));
-    # the five lags are 0, d1, d2, d1 + d2 and 2 d1 + d2, so two exponentials do
-    c = np.empty((m, 5, nh), dtype=complex)
-    FF = c[:, 0]
-    np.multiply((a * a)[:, None] - p * p, (b * b)[:, None] - p * p, out=FF)
-    FF_real = FF.view(float).reshape(m, nh, 2)  # 1/z = conj(z) / |z|², in real arithmetic
-    scale = g2[:, None] / (FF_real[..., 0] ** 2 + FF_real[..., 1] ** 2)
-    FF_real[..., 0] *= scale
-    FF_real[..., 1] *= -scale
-    E1 = np.exp(p * (tb.lags[..., 1] / Vf)[:, None])
-    E2 = np.exp(p * (tb.lags[..., 2] / Vf)[:, None])
-    np.multiply(E1, FF, out=c[:, 1])
-    np.multiply(E2, FF, out=c[:, 2])
-    np.multiply(E2, c[:, 1], out=c[:, 3])
-    np.multiply(E1, c[:, 3], out=c[:, 4])
-    X = rowwise_product(c.view(float).reshape(m, -1), tb.T).reshape(m, nc, nc)
-    # shaping-filter poles -a and -b: G_j at -a, a, -b, b (real there)
-    # Re 1/(s - p) = (s - Re p) / ((s - Re p)² + (Im p)²), Im 1/(s - p) = Im p / (...)
-    s = np.empty((m, 4, 1))
-    s[:, 0, 0], s[:, 1, 0], s[:, 2, 0], s[:, 3, 0] = -a, a, -b, b
-    dr = s - p.real[..., None, :]  # (m, 4, nh)
-    den = 1.0 / (dr * dr + (p.imag * p.imag)[..., None, :])
-    dr *= den
-    den *= p.imag[..., None, :]
-    Gs = (dr @ tb.r_half[..., 0, :, :] - den @ tb.r_half[..., 1, :, :]).reshape(m, 4, 4, nc)
-    left = np.empty((m, 8, nc))
-    np.multiply(Gs[:, 0], (g2 / ((b - a) * 2 * a * (a + b)))[:, None, None], out=left[:, :4])
-    np.multiply(Gs[:, 2], (g2 / ((a - b) * 2 * b * (a + b)))[:, None, None], out=left[:, 4:])
-    right = np.empty((m, 8, nc))
-    W_shape = _shaping_weights(tb, Oc, Or)
-    np.matmul(W_shape[..., 0, :, :], Gs[:, 1], out=right[:, :4])
-    np.matmul(W_shape[..., 1, :, :], Gs[:, 3], out=right[:, 4:])
-    X += np.matmul(np.swapaxes(left, 1, 2), right)
-    return X + np.swapaxes(X, 1, 2)
+    kt = tb.kernel
+    nc = kt.R.shape[-1] // 4
+    rows, cols = np.triu_indices(nc)
+    out = np.empty((len(Vf), nc, nc))
+    for i in range(0, len(Vf), _BATCH):
+        part = slice(i, i + _BATCH)
+        k = take_rows(kt, part) if kt.half.ndim == 2 else kt
+        T = tb.T[part] if tb.T.ndim == 3 else tb.T
+        fixed, left, right = residue_kernel(k, Vf[part], (c0, Oc, Or), T)
+        fixed += shaped_entries(left, right, rows, cols)
+        out[part, rows, cols] = fixed
+        out[part, cols, rows] = fixed
+    return out
+
+
+def _point_tables(sm: SpectralModel, phi: np.ndarray) -> tuple[KernelTables, np.ndarray]:
+    """The kernel's tables mapped to the variances at the points ``phi`` (kept on ``sm``)."""
+    key = ("batched.points", phi.tobytes(), phi.shape)
+
+    def make():
+        tb = batch_tables(sm)
+        nc, P = phi.shape[1], len(phi)
+        i, j = np.triu_indices(nc)
+        form = (2.0 - (i == j)) * phi[:, i] * phi[:, j]  # phi Σ phiᵀ from the entries i <= j
+        R = tb.kernel.R.reshape(-1, 4, nc) @ phi.T  # G at the points instead of the coordinates
+        kt = tb.kernel._replace(R=R.reshape(-1, 4 * P))
+        return kt, tb.T @ form.T
+
+    return sm.derived(key, make)
+
+
+def point_variance_batch(sm: SpectralModel, V, A, phi) -> np.ndarray:
+    """Variances ``phi_p Σ phi_pᵀ`` at fixed points at many speeds, without all of Σ.
+
+    The residue form of :func:`covariance_batch` with the shapes of the
+    points folded into its tables: the fixed poles' table maps to one column
+    per point, and ``G_j`` is taken at the points, so that the shaping poles'
+    part is a variance per point.  The speeds of :func:`fallback_speeds`
+    take :func:`covariance_lyapunov` and
+    :func:`railss.covariance.profile.point_variances`.
+
+    Parameters
+    ----------
+    sm : SpectralModel
+    V : array_like of float
+        Speeds, m/s, each > 0.
+    A : float, str or TrackSpectrum
+        As for :func:`covariance_batch`.
+    phi : ndarray, shape (P, nc)
+        Shape rows of the points (:func:`railss.model.eom.carbody_shape`).
+
+    Returns
+    -------
+    ndarray, shape (len(V), P)
+        The variances of eq. (1)'s weighted acceleration at the points, (m/s²)².
+    """
+    V = np.atleast_1d(np.asarray(V, dtype=float))
+    phi = np.ascontiguousarray(phi, dtype=float)
+    settle_heap()
+    out = np.empty((len(V), len(phi)))
+    slow = fallback_speeds(sm, V, A)
+    if slow.any():
+        out[slow] = point_variances(covariance_batch(sm, V[slow], A), phi)
+    fast = np.flatnonzero(~slow)
+    kt, T = _point_tables(sm, phi)
+    shaping = shaping_factor(A)
+    for i in range(0, len(fast), _BATCH):
+        idx = fast[i : i + _BATCH]
+        fixed, left, right = residue_kernel(kt, V[idx], shaping, T)
+        fixed += shaped_diagonal(left, right)
+        out[idx] = fixed
+    return out
 
 
 def covariances(sm: SpectralModel, V, track, method: str = "covariance") -> np.ndarray:

@@ -1,6 +1,6 @@
 """The C heap made ready, once per process, for the temporaries of the batched covariances.
 
-A chunk of 256 speeds of :func:`railss.covariance.batched.covariance_batch` or
+A chunk of 500 speeds of :func:`railss.covariance.batched.covariance_batch` or
 :func:`railss.active.loopbatch.loop_covariance_batch` allocates about 1-3 MB
 of numpy temporaries and frees them again.  glibc's ``malloc`` serves a
 block above its mmap threshold (128 KiB at start) by a fresh mapping and

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..model.prepared import PreparedModel
 from ..vehicle.carbody import mode_shapes
-from .batched import rowwise_product
+from .kernel import rowwise_product
 
 __all__ = ["point_variances", "variance_max"]
 

@@ -34,7 +34,7 @@ from ..track.excitation import axle_offsets, shaping_factor
 from ..vehicle.params import Vehicle
 from .batched import covariance_rows
 from .spectral import _GAP, weighted_residues
-from .tables import _BatchTables, stack_tables
+from .tables import _BatchTables, stack_tables, take_rows
 
 __all__ = [
     "CASE_SECONDS",
@@ -133,8 +133,8 @@ def stack_prepare(vehicles: list[Vehicle], model: str, standard: str = "en12299"
     for g, count in enumerate(np.unique(nh).tolist()):
         same = np.flatnonzero(nh == count)
         group[index[same]], row[index[same]] = g, np.arange(len(same))
-        fields = stack_tables(poles[same], rG[same], M_GG[same], offsets[same])
-        all_tables.append(_BatchTables(*fields, None))
+        kt, T = stack_tables(poles[same], rG[same], M_GG[same], offsets[same])
+        all_tables.append(_BatchTables(kt, T, None))
         all_poles.append(poles[same])
     return VehicleStack(model, standard, group, row, tuple(all_poles), tuple(all_tables))
 
@@ -171,7 +171,7 @@ def stack_covariances(
     _, Oc, Or = shaping_factor(track)
     if abs(Oc - Or) < _GAP * max(Oc, Or):
         done[:] = False
-    nc = stack.tables[0].r_half.shape[-1] // 4 if stack.tables else 0
+    nc = stack.tables[0].kernel.R.shape[-1] // 4 if stack.tables else 0
     sigma = np.empty((len(V), nc, nc))
     for g, (poles, tb) in enumerate(zip(stack.poles, stack.tables, strict=True)):
         idx = np.flatnonzero(done & (groups == g))
@@ -183,7 +183,7 @@ def stack_covariances(
         done[idx[near]] = False
         idx, r = idx[~near], r[~near]
         if len(idx):
-            picked = _BatchTables(tb.half[r], tb.lags[r], tb.T[r], tb.r_half[r], tb.dist[r], None)
+            picked = _BatchTables(take_rows(tb.kernel, r), tb.T[r], None)
             sigma[idx] = covariance_rows(picked, V[idx], track)
     return sigma, done
 

@@ -15,27 +15,77 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["GAP", "residue_tables", "stack_tables"]
+__all__ = ["GAP", "KernelTables", "residue_tables", "stack_tables", "take_rows"]
 
 GAP = 1e-3
 """Relative distance below which two poles count as coinciding (the Lyapunov fallback)."""
 
 
+class KernelTables(NamedTuple):
+    """The fixed poles, lags, residues and axle distances of :mod:`railss.covariance.kernel`.
+
+    Each array may carry a leading axis of the speeds (one vehicle per
+    speed, as in a sweep), or none (one vehicle or closed loop for all).
+
+    Parameters
+    ----------
+    half : ndarray, shape (..., nh)
+        One pole of each conjugate pair of ``G_j`` (Im p > 0), the complex
+        ones first; a pole kept as complex may have Im p = 0.
+    n_complex : int
+        How many of ``half`` are taken as complex.
+    lags : ndarray, shape (..., 5)
+        The axle-pair lags 0, d1, d2, d1 + d2 and 2 d1 + d2 (eq. 6), m.
+    R : ndarray, shape (..., nC + nh + n_direct, 4 mo)
+        Rows of ``G_j`` at a point s from ``1/(s - p)``: ``Re r, -Im r`` of
+        each complex pole in turn (the factor 2 of ``2 Re`` folded in), the
+        residue of each real pole, then the direct part ``De``, ``Dd``;
+        columns (axle j, output).
+    n_direct : int
+        0, or 2 when ``G_j`` has a direct part ``De_j + s Dd_j``.
+    dist : ndarray, shape (..., 10)
+        Axle-pair distances ``d_jk >= 0`` of the pairs ``j <= k``, m.
+    """
+
+    half: np.ndarray  # (..., nh): one pole of each conjugate pair, the complex ones first
+    n_complex: int  # how many of ``half`` are complex
+    lags: np.ndarray  # (..., 5): axle-pair lags 0, d1, d2, d1 + d2, 2 d1 + d2, m
+    R: np.ndarray  # (..., nC + nh + n_direct, 4 mo): Re r, -Im r of each complex pole, real, De, Dd
+    n_direct: int  # 0, or 2 when G_j has a direct part De_j + s Dd_j
+    dist: np.ndarray  # (..., 10): axle-pair distances d_jk >= 0 (j <= k), m
+
+
+def take_rows(kt: KernelTables, rows) -> KernelTables:
+    """The tables of some rows of tables that have a leading axis (one vehicle per row).
+
+    Parameters
+    ----------
+    kt : KernelTables
+        Tables with a leading axis.
+    rows : int, slice or ndarray of int
+        The rows taken (an int drops the axis).
+
+    Returns
+    -------
+    KernelTables
+    """
+    return kt._replace(half=kt.half[rows], lags=kt.lags[rows], R=kt.R[rows], dist=kt.dist[rows])
+
+
 class _BatchTables(NamedTuple):
     """Speed-independent parts of the residue form, for :func:`covariance_batch`.
 
-    One pole of each complex-conjugate pair is kept (``half``), with the
-    factor 2 of ``2 Re`` folded into the tables (real poles keep 1).  Complex
-    coefficients multiply the tables as interleaved real arrays
-    (``c.view(float)``), so the rows are ``Re T, −Im T`` in turn.
+    Every pole is kept as complex (``n_complex`` is the pole count: a real
+    pole has ``Im = 0``), one of each conjugate pair (``half``), with the
+    factor 2 of ``2 Re`` folded into the tables (real poles keep 1).
+    Complex coefficients multiply the tables as interleaved real arrays
+    (``c.view(float)``), so the rows of ``T`` are ``Re T, −Im T`` in turn;
+    its columns are the entries ``i <= j`` of Σ, each as ``X[i, j] + X[j, i]``.
     """
 
-    half: np.ndarray  # (nh,) poles p of G with Im p >= 0
-    lags: np.ndarray  # (5,) axle-pair distances 0, d1, d2, d1 + d2, 2 d1 + d2, m
-    T: np.ndarray  # (5 * 2 nh, nc nc): Σ over the pairs of a lag of w r_jp G_k(-p)ᵀ
-    r_half: np.ndarray  # (2, nh, 4 nc): Re and Im of the residues r_jp of G_j
-    dist: np.ndarray  # (10,): distances d_jk of the axle pairs j <= k, m
-    near: np.ndarray  # (k, 2): intervals of u = V Ω (rad/s) where -u meets a pole of G
+    kernel: KernelTables  # poles, lags, residues R (rows Re r, -Im r), distances
+    T: np.ndarray  # (5 * 2 nh, nc (nc + 1) / 2): Σ over the pairs of a lag of w r_jp G_k(-p)ᵀ
+    near: np.ndarray | None  # (k, 2): intervals of u = V Ω (rad/s) where -u meets a pole of G
 
 
 def _interleave(z: np.ndarray) -> np.ndarray:
@@ -88,7 +138,7 @@ def residue_tables(
         Poles, lags, the lag-sum table, residues, the axle-pair distances and
         the intervals of ``V Ω`` of the Lyapunov fallback (whatever the track).
     """
-    half, lags, T, r_flat, dist = stack_tables(poles[None], rG[None], M_GG[None], offsets[None])
+    kt, T = stack_tables(poles[None], rG[None], M_GG[None], offsets[None])
     # |u + p| < gap u for u = V Ω: (1 - gap²) u² + 2 Re p u + |p|² < 0 between two
     # roots, which are real only for poles with |Im p| < gap |Re p| / sqrt(1 - gap²)
     near = []
@@ -98,7 +148,7 @@ def residue_tables(
             u = np.array([-q.real - disc**0.5, -q.real + disc**0.5]) / (1 - GAP**2)
             near.append(u)
     near = np.array(near).reshape(-1, 2)
-    return _BatchTables(half[0], lags[0], T[0], r_flat[0], dist[0], near)
+    return _BatchTables(take_rows(kt, 0), T[0], near)
 
 
 def stack_tables(
@@ -117,9 +167,10 @@ def stack_tables(
 
     Returns
     -------
-    half, lags, T, r_half, dist : ndarray
-        The fields of :func:`residue_tables` but ``near``, each with a leading
-        axis of the vehicles.
+    kernel : KernelTables
+        Poles, lags, residues and distances, each with a leading axis of the vehicles.
+    T : ndarray, shape (nv, 5 * 2 nh, nc (nc + 1) / 2)
+        The lag-sum table of each vehicle (:class:`_BatchTables`).
     """
     nv, nc = rG.shape[0], rG.shape[-1]
     keep = np.nonzero(poles.imag >= 0)[1].reshape(nv, -1)
@@ -137,5 +188,9 @@ def stack_tables(
     # T[lag, p] = Σ_jk w r_jp G_k(-p)ᵀ over the pairs of that lag
     T = np.matmul(np.transpose(r_h, (0, 2, 3, 1))[:, None], np.swapaxes(Y, 2, 3))
     T = _interleave_rows(T.reshape(nv, 5 * nh, nc * nc))
+    i, j = np.triu_indices(nc)
+    T = T[..., i * nc + j] + T[..., j * nc + i]  # the entries i <= j of X + Xᵀ
     r_flat = np.swapaxes(r_h, 1, 2).reshape(nv, nh, 4 * nc)
-    return half, lags, T, np.stack([r_flat.real, r_flat.imag], axis=1), dist
+    R = np.empty((nv, 2 * nh, 4 * nc))
+    R[:, 0::2], R[:, 1::2] = r_flat.real, -r_flat.imag
+    return KernelTables(half, nh, lags, R, 0, dist), T

@@ -39,7 +39,7 @@ from ..active.actuator_columns import ActuatorColumns
 from ..active.closedloop import closed_loop_of
 from ..active.looppoints import loop_point_batch
 from ..active.schedule import ScheduledController, controller_at, controller_groups
-from ..covariance.batched import covariances
+from ..covariance.batched import covariances, point_variance_batch
 from ..covariance.profile import point_variances
 from ..covariance.spectral import SpectralModel, spectral_of
 from ..engine import Engine
@@ -200,8 +200,10 @@ def _point_variances(
 ) -> np.ndarray:
     """Variances at the points ``phi`` for one spectral model: shape (len(speeds), P)."""
     V = np.array(speeds) / 3.6
-    S = covariances(sm, V, A, method)  # one batched call for all speeds
-    var = point_variances(S, phi)
+    if method == "covariance":  # the variances at the points only, batched
+        var = point_variance_batch(sm, V, A, phi)
+    else:
+        var = point_variances(covariances(sm, V, A, method), phi)
     bad = ~(np.isfinite(var) & (var >= 0)).all(axis=1)
     if bad.any():
         v = speeds[int(np.argmax(bad))]

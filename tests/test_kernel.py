@@ -1,0 +1,108 @@
+"""The batched residue form's kernel: its exponential, the point variances, and bitwise batching.
+
+Expected values come from independent routes: numpy's element-by-element
+complex exponential (libm), the Lyapunov form of the covariance
+(:func:`railss.covariance.spectral.covariance_lyapunov`, no residues) and the
+direct frequency integral (:func:`railss.covariance.integral.covariance_integral`).
+"""
+
+import numpy as np
+import pytest
+
+from railss.covariance.batched import covariance_batch, fallback_speeds, point_variance_batch
+from railss.covariance.integral import covariance_integral
+from railss.covariance.kernel import _BLOCK, complex_exp
+from railss.covariance.profile import point_variances
+from railss.covariance.spectral import covariance_lyapunov, spectral_model
+from railss.model.eom import carbody_shape, model_bending
+from railss.track.spectra import OMEGA_C, OMEGA_R
+from railss.vehicle.params import Vehicle
+from tests.conftest import perturbed_vehicle
+
+A_GOOD = 4.032e-7
+
+
+def _ulp_error(got: np.ndarray, ref: np.ndarray) -> float:
+    """Largest |got - ref| in units of the last place of |ref| (the modulus, for complex)."""
+    return float(np.max(np.abs(got - ref) / np.spacing(np.abs(ref))))
+
+
+@pytest.mark.parametrize("scale", [1.0, 30.0, 1e3, 1e5, 8e5, 1e7])
+def test_complex_exp_agrees_with_numpy_to_a_few_units_in_the_last_place(scale):
+    rng = np.random.default_rng(int(scale))
+    z = -rng.uniform(0, 40, 20000) + 1j * rng.uniform(-scale, scale, 20000)
+    assert _ulp_error(complex_exp(z), np.exp(z)) <= 4.0
+
+
+def test_complex_exp_at_the_quadrant_boundaries_and_special_points():
+    k = np.arange(-400, 401)
+    y = np.concatenate([k * np.pi / 2, k * np.pi / 4, [0.0, -0.0, 1e-300, 2.0**19 * np.pi / 2]])
+    y = np.concatenate([y, np.nextafter(y, np.inf), np.nextafter(y, -np.inf)])
+    for x in (0.0, -1.0, -700.0):
+        z = x + 1j * y
+        got, ref = complex_exp(z), np.exp(z)
+        # absolute error against the modulus: cos or sin may be 0 at these angles
+        assert np.max(np.abs(got - ref)) <= 4 * np.spacing(np.abs(ref)).max()
+    assert complex_exp(np.array([-800.0 + 3j]))[0] == 0
+    assert complex_exp(np.zeros((2, 3), complex)).shape == (2, 3)
+
+
+@pytest.mark.parametrize("model", ["flexible", "rigid"])
+@pytest.mark.parametrize("seed", [31, 32])
+def test_point_variances_against_the_lyapunov_form(model, seed):
+    v = perturbed_vehicle(seed)
+    sm = spectral_model(v, model)
+    x = np.array([0.0, 0.3 * v.L, v.L / 2, v.L])
+    phi = carbody_shape(v, x, model_bending(model, v))
+    V = np.geomspace(0.5, 600.0, 16) / 3.6
+    got = point_variance_batch(sm, V, A_GOOD, phi)
+    ref = np.array([phi @ covariance_lyapunov(sm, float(u), A_GOOD) @ phi.T for u in V])
+    np.testing.assert_allclose(got, np.diagonal(ref, axis1=1, axis2=2), rtol=1e-11)
+    # and the same numbers as phi Σ phiᵀ of the whole batched covariance
+    whole = point_variances(covariance_batch(sm, V, A_GOOD), phi)
+    np.testing.assert_allclose(got, whole, rtol=1e-13)
+
+
+def test_point_variances_against_the_direct_integral():
+    v = Vehicle()
+    sm = spectral_model(v, "flexible")
+    phi = carbody_shape(v, [0.0, v.L / 2, v.L], model_bending("flexible", v))
+    for kmh in (40.0, 250.0):
+        S, _ = covariance_integral(sm, kmh / 3.6, A_GOOD, rtol=1e-11)
+        ref = np.einsum("pa,ab,pb->p", phi, S, phi)
+        got = point_variance_batch(sm, [kmh / 3.6], A_GOOD, phi)[0]
+        np.testing.assert_allclose(got, ref, rtol=1e-8)
+
+
+def test_point_variances_at_fallback_speeds_take_the_lyapunov_form():
+    v = Vehicle(c_xc=2e5)  # real poles that the shaping poles cross (tests/test_batched.py)
+    sm = spectral_model(v, "flexible")
+    poles = sm.weighted_poles[0]
+    real = -poles[poles.imag == 0].real
+    crossing = np.concatenate([real / OMEGA_C, real / OMEGA_R])  # m/s: -V Ω on a pole
+    crossing = crossing[(crossing > 0.2) & (crossing < 160)]
+    V = np.sort(np.concatenate([np.geomspace(0.5, 600.0, 200) / 3.6, crossing * (1 + 2e-4)]))
+    slow = fallback_speeds(sm, V, A_GOOD)
+    assert slow.any()
+    assert not slow.all()
+    phi = carbody_shape(v, [0.0, v.L], model_bending("flexible", v))
+    got = point_variance_batch(sm, V, A_GOOD, phi)
+    check = np.flatnonzero(slow | (np.arange(len(V)) % 25 == 0))  # the fallback and a few others
+    ref = [phi @ covariance_lyapunov(sm, float(V[i]), A_GOOD) @ phi.T for i in check]
+    np.testing.assert_allclose(got[check], np.diagonal(ref, axis1=1, axis2=2), rtol=1e-10)
+
+
+@pytest.mark.parametrize("model", ["flexible", "rigid"])
+def test_a_speed_gives_the_same_bits_in_every_place_of_a_block_and_chunk(model):
+    # the shared tables' products take blocks of _BLOCK speeds padded with zeros, and
+    # chunks of 500: a speed alone, at each place of a block, or across a chunk's end
+    v = perturbed_vehicle(33)
+    sm = spectral_model(v, model)
+    phi = carbody_shape(v, [0.0, v.L / 2, v.L], model_bending(model, v))
+    V = np.geomspace(0.5, 600.0, 1100) / 3.6
+    full_var, full_S = point_variance_batch(sm, V, A_GOOD, phi), covariance_batch(sm, V, A_GOOD)
+    for start in (0, 3, 7, 495, 499, 500, 1093):
+        for k in (1, 2, _BLOCK - 1, _BLOCK, _BLOCK + 1, 2 * _BLOCK + 3):
+            part = slice(start, min(start + k, len(V)))
+            assert np.array_equal(point_variance_batch(sm, V[part], A_GOOD, phi), full_var[part])
+            assert np.array_equal(covariance_batch(sm, V[part], A_GOOD), full_S[part])
