@@ -78,11 +78,14 @@ def fallback_speeds(sm: SpectralModel, V, track="poor") -> np.ndarray:
         nearly coincide (``|Ω_c − Ω_r| < 1e-3 Ω_c``).
     """
     V = np.atleast_1d(np.asarray(V, dtype=float))
-    _, Oc, Or = shaping_factor(track)
+    return _fallback(sm, V, *shaping_factor(track)[1:])
+
+
+def _fallback(sm: SpectralModel, V: np.ndarray, Oc: float, Or: float) -> np.ndarray:
+    """:func:`fallback_speeds` for the shaping poles' Ω_c, Ω_r."""
     if not sm.residue_form_ok or abs(Oc - Or) < GAP * max(Oc, Or):
         return np.ones(len(V), dtype=bool)
-    near = np.zeros(len(V), dtype=bool)
-    speed = V
+    near, speed = np.zeros(len(V), dtype=bool), V
     for lo, hi in batch_tables(sm).near:
         for Om in (Oc, Or):
             near |= (speed > lo / Om) & (speed < hi / Om)
@@ -132,7 +135,7 @@ def covariance_batch(sm: SpectralModel, V, A) -> np.ndarray:
     nc, n = sm.n_carbody, len(V)
     out = np.empty((n, nc, nc))
     c0, Oc, Or = shaping_factor(A)
-    slow = fallback_speeds(sm, V, A)
+    slow = _fallback(sm, V, Oc, Or)
     for i in np.flatnonzero(slow):
         out[i] = covariance_lyapunov(sm, float(V[i]), A)
     if slow.all():
@@ -229,12 +232,12 @@ def point_variance_batch(sm: SpectralModel, V, A, phi) -> np.ndarray:
     phi = np.ascontiguousarray(phi, dtype=float)
     settle_heap()
     out = np.empty((len(V), len(phi)))
-    slow = fallback_speeds(sm, V, A)
+    shaping = shaping_factor(A)
+    slow = _fallback(sm, V, *shaping[1:])
     if slow.any():
         out[slow] = point_variances(covariance_batch(sm, V[slow], A), phi)
     fast = np.flatnonzero(~slow)
     kt, T = _point_tables(sm, phi)
-    shaping = shaping_factor(A)
     for i in range(0, len(fast), _BATCH):
         idx = fast[i : i + _BATCH]
         fixed, left, right = residue_kernel(kt, V[idx], shaping, T)

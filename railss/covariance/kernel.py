@@ -193,6 +193,26 @@ def _products(tb: KernelTables, V: np.ndarray, shaping, rows: int) -> tuple[np.n
     return C, L
 
 
+_WEIGHTS: dict = {}  # the pair weights of the last few (track, geometry) pairs
+
+
+def _pair_weights(dist: np.ndarray, Oc: float, Or: float) -> np.ndarray:
+    """(..., 8, 8): the pair weights ``w e^{-Ω d_jk}`` of -V Ω_c and -V Ω_r, a 4 x 4 block each."""
+    key = (Oc, Or, dist.tobytes()) if dist.ndim == 1 else None
+    W = _WEIGHTS.get(key)
+    if W is None:
+        W = np.zeros((*dist.shape[:-1], 8, 8))
+        decay = _PAIR_WEIGHT * np.exp(-np.array([[Oc], [Or]]) * dist[..., None, :])
+        W[..., _PAIR_J, _PAIR_K] = decay[..., 0, :]
+        W[..., 4 + _PAIR_J, 4 + _PAIR_K] = decay[..., 1, :]
+        if key is not None:
+            if len(_WEIGHTS) >= 64:
+                _WEIGHTS.clear()
+            W.flags.writeable = False
+            _WEIGHTS[key] = W
+    return W
+
+
 def residue_kernel(tb: KernelTables, V: np.ndarray, shaping, T: np.ndarray):
     """The two parts of the batched residue form at one chunk of speeds.
 
@@ -233,11 +253,7 @@ def residue_kernel(tb: KernelTables, V: np.ndarray, shaping, T: np.ndarray):
         G = np.matmul(L, tb.R)
     # G: κ G_j at -a, -b, then G_j at a, b
     mo = G.shape[-1] // 4
-    # pair weights w e^{-Ω d_jk} of the shaping poles -V Ω_c, -V Ω_r, a 4 x 4 block each
-    W = np.zeros((*tb.dist.shape[:-1], 8, 8))
-    decay = _PAIR_WEIGHT * np.exp(-np.array([[Oc], [Or]]) * tb.dist[..., None, :])
-    W[..., _PAIR_J, _PAIR_K], W[..., 4 + _PAIR_J, 4 + _PAIR_K] = decay[..., 0, :], decay[..., 1, :]
-    right = np.matmul(W, G[:, 2:].reshape(n, 8, mo))
+    right = np.matmul(_pair_weights(tb.dist, Oc, Or), G[:, 2:].reshape(n, 8, mo))
     return fixed, G[:, :2].reshape(n, 8, mo), right
 
 
