@@ -55,28 +55,24 @@ __all__ = [
 class _LoopTables(NamedTuple):
     """Speed-independent parts of the batched closed-loop residue form.
 
-    One pole of each complex-conjugate pair is kept (``half``: the complex
-    poles first, then the real ones), with the factor 2 of ``2 Re`` folded
-    into the tables.  A complex pole has two rows of the table per lag
+    One pole of each complex-conjugate pair is kept (``kernel.half``: the
+    complex poles first, then the real ones), with the factor 2 of ``2 Re``
+    folded into the tables.  A complex pole has two rows of the table per lag
     (``Re T``, ``-Im T``, for ``c.view(float)``), a real pole one (its
     coefficient is real).  Only the entries ``i <= j``
     of the two diagonal blocks (weighted accelerations, actuator signals)
     are computed, each as ``X[i, j] + X[j, i]`` (the symmetric sum).
     """
 
-    half: np.ndarray  # (nh,) fixed poles p with Im p > 0, then those with Im p = 0
-    n_complex: int  # how many of ``half`` are complex
-    lags: np.ndarray  # (5,) axle-pair distances 0, d1, d2, d1 + d2, 2 d1 + d2, m
     T: np.ndarray  # (5 (2 n_complex + n_real), n_entries): Σ over a lag's pairs of w r_jp G_k(-p)ᵀ
     r_re: np.ndarray  # (nh, 4 m): Re of the residues r_jp (factor 2 folded)
     r_im: np.ndarray  # (n_complex, 4 m): their Im, complex poles only
     De: np.ndarray  # (4, m): the direct part of G_j in η
     Dd: np.ndarray  # (4, m): the direct part of G_j in η'
-    dist: np.ndarray  # (10,): axle-pair distances d_jk >= 0, m (pair weights w e^{-Ω d_jk})
     rows: np.ndarray  # (n_entries,) row i of each entry
     cols: np.ndarray  # (n_entries,) column j of each entry
     near: np.ndarray  # (k, 2): intervals of u = V Ω (rad/s) where -u meets a fixed pole
-    kernel: KernelTables  # poles, lags, residues and direct parts of G_j, distances
+    kernel: KernelTables  # poles (half, n_complex), lags, rows of G_j, axle-pair distances
 
 
 def loop_batch_tables(cl: ClosedLoop) -> _LoopTables:
@@ -134,7 +130,7 @@ def loop_batch_tables(cl: ClosedLoop) -> _LoopTables:
     R[: 2 * nC : 2], R[1 : 2 * nC : 2], R[2 * nC : nC + nh] = r_re[:nC], -r_im, r_re[nC:]
     R[-2], R[-1] = md.De.reshape(-1), md.Dd.reshape(-1)
     kernel = KernelTables(half, nC, lags, R, 2, dist)
-    out = _LoopTables(half, nC, lags, T, r_re, r_im, md.De, md.Dd, dist, rows, cols, near, kernel)
+    out = _LoopTables(T, r_re, r_im, md.De, md.Dd, rows, cols, near, kernel)
     cl.__dict__["_loop_tables"] = out
     return out
 
@@ -200,7 +196,8 @@ def _residue_batch_former(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:
             [_residue_batch_former(cl, V[i : i + _BATCH], track) for i in range(0, len(V), _BATCH)]
         )
     tb = loop_batch_tables(cl)
-    m, nv, p, nC = tb.De.shape[1], len(V), tb.half, tb.n_complex
+    kt = tb.kernel
+    m, nv, p, nC = tb.De.shape[1], len(V), kt.half, kt.n_complex
     c2, Oc, Or = shaping_factor(track)  # the spectrum's own shaping poles (eq. 25)
     a, b = V * Oc, V * Or
     g2 = c2 * V**3
@@ -210,8 +207,8 @@ def _residue_batch_former(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:
     for q in (p[:nC], p[nC:].real):
         c = np.empty((nv, 5, len(q)), dtype=q.dtype)
         c[:, 0] = g2[:, None] / (((a * a)[:, None] - q * q) * ((b * b)[:, None] - q * q))
-        E1 = np.exp(q * (tb.lags[1] / V)[:, None])
-        E2 = np.exp(q * (tb.lags[2] / V)[:, None])
+        E1 = np.exp(q * (kt.lags[1] / V)[:, None])
+        E2 = np.exp(q * (kt.lags[2] / V)[:, None])
         np.multiply(E1, c[:, 0], out=c[:, 1])
         np.multiply(E2, c[:, 0], out=c[:, 2])
         np.multiply(E2, c[:, 1], out=c[:, 3])
@@ -230,7 +227,7 @@ def _residue_batch_former(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:
     ka = g2 / ((b - a) * 2 * a * (a + b))
     kb = g2 / ((a - b) * 2 * b * (a + b))
     W = np.zeros((2, 4, 4))  # pair weights w e^{-Ω d_jk} of the shaping poles -V Ω_c, -V Ω_r
-    W[:, _PAIR_J, _PAIR_K] = _PAIR_WEIGHT * np.exp(-np.outer([Oc, Or], tb.dist))
+    W[:, _PAIR_J, _PAIR_K] = _PAIR_WEIGHT * np.exp(-np.outer([Oc, Or], kt.dist))
     S = np.matmul(np.swapaxes(G[:, 0] * ka[:, None, None], 1, 2), W[0] @ G[:, 1])
     S += np.matmul(np.swapaxes(G[:, 2] * kb[:, None, None], 1, 2), W[1] @ G[:, 3])
     entries += S[:, tb.rows, tb.cols] + S[:, tb.cols, tb.rows]

@@ -134,14 +134,14 @@ def covariance_batch(sm: SpectralModel, V, A) -> np.ndarray:
     settle_heap()  # the chunks' temporaries from the heap, not fresh pages (railss.covariance.heap)
     nc, n = sm.n_carbody, len(V)
     out = np.empty((n, nc, nc))
-    c0, Oc, Or = shaping_factor(A)
-    slow = _fallback(sm, V, Oc, Or)
+    shaping = shaping_factor(A)
+    slow = _fallback(sm, V, *shaping[1:])
     for i in np.flatnonzero(slow):
         out[i] = covariance_lyapunov(sm, float(V[i]), A)
     if slow.all():
         return out
     fast = ~slow
-    out[fast] = _residue_rows(batch_tables(sm), V[fast] if slow.any() else V, c0, Oc, Or)
+    out[fast] = _residue_rows(batch_tables(sm), V[fast] if slow.any() else V, shaping)
     return out
 
 
@@ -165,12 +165,11 @@ def covariance_rows(tables: _BatchTables, V: np.ndarray, A) -> np.ndarray:
     ndarray, shape (m, nc, nc)
         Σ of each row, as :func:`covariance_batch` gives it for the row's vehicle.
     """
-    c0, Oc, Or = shaping_factor(A)
     settle_heap()
-    return _residue_rows(tables, np.asarray(V, dtype=float), c0, Oc, Or)
+    return _residue_rows(tables, np.asarray(V, dtype=float), shaping_factor(A))
 
 
-def _residue_rows(tb: _BatchTables, Vf: np.ndarray, c0: float, Oc: float, Or: float):
+def _residue_rows(tb: _BatchTables, Vf: np.ndarray, shaping) -> np.ndarray:
     """Σ at the speeds Vf from the tables, shared (one vehicle) or one per speed."""
     kt = tb.kernel
     nc = kt.R.shape[-1] // 4
@@ -180,7 +179,7 @@ def _residue_rows(tb: _BatchTables, Vf: np.ndarray, c0: float, Oc: float, Or: fl
         part = slice(i, i + _BATCH)
         k = take_rows(kt, part) if kt.half.ndim == 2 else kt
         T = tb.T[part] if tb.T.ndim == 3 else tb.T
-        fixed, left, right = residue_kernel(k, Vf[part], (c0, Oc, Or), T)
+        fixed, left, right = residue_kernel(k, Vf[part], shaping, T)
         fixed += shaped_entries(left, right, rows, cols)
         out[part, rows, cols] = fixed
         out[part, cols, rows] = fixed
@@ -235,7 +234,8 @@ def point_variance_batch(sm: SpectralModel, V, A, phi) -> np.ndarray:
     shaping = shaping_factor(A)
     slow = _fallback(sm, V, *shaping[1:])
     if slow.any():
-        out[slow] = point_variances(covariance_batch(sm, V[slow], A), phi)
+        S = np.array([covariance_lyapunov(sm, float(v), A) for v in V[slow]])
+        out[slow] = point_variances(S, phi)
     fast = np.flatnonzero(~slow)
     kt, T = _point_tables(sm, phi)
     for i in range(0, len(fast), _BATCH):
