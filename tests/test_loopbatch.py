@@ -6,9 +6,15 @@ from conftest import perturbed_vehicle
 from test_closedloop import A_POOR, dynamic_controller, skyhook
 
 from railss.active.closedloop import closed_loop
-from railss.active.loopbatch import loop_covariance_batch, loop_fallback_speeds
+from railss.active.loopbatch import (
+    _within,
+    loop_batch_tables,
+    loop_covariance_batch,
+    loop_fallback_speeds,
+)
 from railss.active.loopcov import _SHAPING_GAP, _min_gap, _modal, loop_covariances
 from railss.model.eom import carbody_shape, model_bending
+from railss.track.excitation import shaping_factor
 from railss.track.spectra import OMEGA_C, OMEGA_R
 from railss.vehicle.params import Vehicle
 
@@ -82,6 +88,40 @@ def test_loop_fallback_speeds_follow_the_one_speed_rule():
     fast = loop_fallback_speeds(cl, V)
     assert rule.sum() > 100
     assert np.sum(rule != fast) <= 2  # only on the rounding boundary of the gap
+
+
+def test_loop_fallback_speeds_are_the_union_of_the_closed_intervals():
+    # loop_fallback_speeds finds the interval below u = V Ω by a sorted search; against
+    # the plain test of every interval [lo, hi] of the tables, at and next to each end
+    cl = closed_loop(Vehicle(), "flexible", dynamic_controller(scale=0.5))
+    near = loop_batch_tables(cl).near
+    assert len(near) > 4
+    ends = near.ravel()
+    u = np.concatenate([ends, np.nextafter(ends, 0), np.nextafter(ends, np.inf),
+                        np.geomspace(ends.min() / 2, ends.max() * 2, 4001)])  # fmt: skip
+    V = np.concatenate([u / OMEGA_C, u / OMEGA_R])
+    uu = V[:, None] * np.array(shaping_factor(A_POOR)[1:])  # the shaping poles' V Ω_c, V Ω_r
+    inside = (uu[:, :, None] >= near[:, 0]) & (uu[:, :, None] <= near[:, 1])
+    expected = inside.any(axis=(1, 2))
+    assert 0 < expected.sum() < len(V)
+    np.testing.assert_array_equal(loop_fallback_speeds(cl, V, A_POOR), expected)
+
+
+def test_interval_search_is_the_plain_test_with_overlapping_intervals():
+    # 40 random closed intervals, many overlapping or nested, sorted as the tables keep them
+    rng = np.random.default_rng(5)
+    lo = rng.uniform(0, 100, 40)
+    near = np.array(sorted(zip(lo, lo + rng.exponential(4, 40), strict=True)))
+    reach = np.maximum.accumulate(near[:, 1])
+    assert np.any(near[1:, 0] <= reach[:-1])  # overlaps, and some nested: reach matters
+    assert np.any(near[1:, 1] < reach[:-1])
+    ends = near.ravel()
+    u = np.concatenate([ends, np.nextafter(ends, 0), np.nextafter(ends, np.inf)])
+    u = np.concatenate([u, rng.uniform(-5, 130, 5000)])
+    plain = ((u[:, None] >= near[:, 0]) & (u[:, None] <= near[:, 1])).any(axis=1)
+    assert 0 < plain.sum() < len(u)
+    np.testing.assert_array_equal(_within(u, near, reach), plain)
+    np.testing.assert_array_equal(_within(u, near[:0], reach[:0]), np.zeros(len(u), bool))
 
 
 def test_a_speed_gives_the_same_alone_as_in_any_batch():

@@ -71,7 +71,8 @@ class _LoopTables(NamedTuple):
     Dd: np.ndarray  # (4, m): the direct part of G_j in η'
     rows: np.ndarray  # (n_entries,) row i of each entry
     cols: np.ndarray  # (n_entries,) column j of each entry
-    near: np.ndarray  # (k, 2): intervals of u = V Ω (rad/s) where -u meets a fixed pole
+    near: np.ndarray  # (k, 2): intervals of u = V Ω (rad/s) where -u meets a fixed pole, sorted
+    reach: np.ndarray  # (k,): the largest upper end of the intervals up to each (cumulative max)
     kernel: KernelTables  # poles (half, n_complex), lags, rows of G_j, axle-pair distances
 
 
@@ -124,13 +125,14 @@ def loop_batch_tables(cl: ClosedLoop) -> _LoopTables:
         if disc >= 0:
             near.append([(-q.real - disc**0.5) / g2, (-q.real + disc**0.5) / g2])
     r_re, r_im = r_flat.real.copy(), r_flat[:nC].imag.copy()
-    near = np.array(near).reshape(-1, 2)
+    near = np.array(sorted(near)).reshape(-1, 2)
+    reach = np.maximum.accumulate(near[:, 1]) if len(near) else near[:, 1]
     # the kernel's rows of G_j: Re r, -Im r of each complex pole in turn, the real poles, De, Dd
     R = np.empty((nC + nh + 2, 4 * m))
     R[: 2 * nC : 2], R[1 : 2 * nC : 2], R[2 * nC : nC + nh] = r_re[:nC], -r_im, r_re[nC:]
     R[-2], R[-1] = md.De.reshape(-1), md.Dd.reshape(-1)
     kernel = KernelTables(half, nC, lags, R, 2, dist)
-    out = _LoopTables(T, r_re, r_im, md.De, md.Dd, rows, cols, near, kernel)
+    out = _LoopTables(T, r_re, r_im, md.De, md.Dd, rows, cols, near, reach, kernel)
     cl.__dict__["_loop_tables"] = out
     return out
 
@@ -159,9 +161,21 @@ def loop_fallback_speeds(cl: ClosedLoop, V, track="poor") -> np.ndarray:
     V = np.atleast_1d(np.asarray(V, dtype=float))
     if not cl.residue_form_ok:
         return np.ones(len(V), dtype=bool)
-    near = loop_batch_tables(cl).near
-    u = (V[:, None] * np.array(shaping_factor(track)[1:]))[:, :, None]  # (nV, 2, 1) against (k,)
-    return np.any((u >= near[:, 0]) & (u <= near[:, 1]), axis=(1, 2))
+    tb = loop_batch_tables(cl)
+    u = V[:, None] * np.array(shaping_factor(track)[1:])  # (nV, 2)
+    return np.any(_within(u, tb.near, tb.reach), axis=1)
+
+
+def _within(u: np.ndarray, near: np.ndarray, reach: np.ndarray) -> np.ndarray:
+    """Whether each u lies in one of the closed intervals ``[lo, hi]``, rows of ``near``.
+
+    ``near`` is sorted by ``lo`` and ``reach`` is the cumulative maximum of
+    its ``hi``: u is inside when the intervals with ``lo <= u`` reach it.
+    """
+    if not len(near):
+        return np.zeros(u.shape, dtype=bool)
+    last = np.searchsorted(near[:, 0], u, side="right") - 1
+    return (last >= 0) & (u <= reach[np.maximum(last, 0)])
 
 
 def _residue_batch(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:

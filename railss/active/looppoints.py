@@ -133,16 +133,16 @@ def loop_point_batch(
         S, X = loop_covariance_batch(cl, V[slow], spec, method)
         var[slow] = np.einsum("pa,nab,pb->np", phi, S, phi)
         aux[np.flatnonzero(slow)[:, None], ar, ac] = X[:, ar, ac]
-    fast = np.flatnonzero(~slow)
-    if len(fast):
+    fast = slice(None) if not slow.any() else np.flatnonzero(~slow)  # a slice: no copies
+    Vf = V[fast]
+    if len(Vf):
         pt, shaping = _point_tables(cl, phi), shaping_factor(spec)
-        values = np.empty((len(fast), npt + len(ar)))
-        for i in range(0, len(fast), _BATCH):  # chunks whose work arrays stay in cache
-            idx = fast[i : i + _BATCH]
-            fixed, left, right = residue_kernel(pt.kernel, V[idx], shaping, pt.T)
+        values = np.empty((len(Vf), npt + len(ar)))
+        for i in range(0, len(Vf), _BATCH):  # chunks whose work arrays stay in cache
+            fixed, left, right = residue_kernel(pt.kernel, Vf[i : i + _BATCH], shaping, pt.T)
             fixed += shaped_entries(left, right, pt.u, pt.w)
             values[i : i + _BATCH] = fixed
         var[fast] = values[:, :npt]
-        aux[fast[:, None], ar, ac] = values[:, npt:]
+        aux[fast if isinstance(fast, slice) else fast[:, None], ar, ac] = values[:, npt:]
     aux[:, ac, ar] = aux[:, ar, ac]
     return var, aux
