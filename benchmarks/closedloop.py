@@ -1,6 +1,7 @@
 """Benchmark of closed-loop comfort: passive, static skyhook, a 20-state controller, the integral.
 
-Run: ``python benchmarks/closedloop.py [--rows | --route] [--former]``.  First, at 1000
+Run: ``python benchmarks/closedloop.py [--rows | --route | --split] [--former]``.
+``--split`` prints only where a call's time goes at 1000 speeds (:func:`split`).  First, at 1000
 speeds, the former closed-loop route against the present one, side by side in one run
 (``--route``: this table alone): the covariance alone (the former residue kernel
 ``_residue_batch_former`` in ``loop_covariance_batch``; the present kernel with the whole
@@ -46,12 +47,12 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
 from rowwise_reference import rowwise_comfort  # the former rows
 
-from railss.active import loopbatch
+from railss.active import loopbatch, looppoints
 from railss.active.closedloop import closed_loop
 from railss.active.loopbatch import loop_covariance_batch
 from railss.active.loopcov import loop_covariances, loop_integral
 from railss.active.looppoints import loop_point_batch
-from railss.covariance.batched import covariance_batch, rowwise_product
+from railss.covariance.batched import _BATCH, covariance_batch, rowwise_product
 from railss.covariance.spectral import spectral_model
 from railss.model.eom import carbody_points, carbody_shape
 from railss.model.memo import MEMO
@@ -193,6 +194,74 @@ def columnar_side_by_side(v, ks, n: int = 1000) -> None:
                   f"{t['new']:8.2f} ({t['old'] / t['new']:4.2f}x)")  # fmt: skip
 
 
+def split(v, ks, n: int = 1000) -> None:
+    """Where the time of ``comfort()`` goes at ``n`` speeds, each part timed alone, in turns.
+
+    The parts, in µs per speed: the kernel's elementwise work (``_products``: the
+    reciprocals at the four shaping points, ``F(p) F(-p)``, the lag factors and the
+    copy into the speed-major rows), and of it the lag factors alone (``complex_exp``
+    and ``np.exp`` on the same arguments); the two products with the shared tables;
+    the pair weights and the shaping poles' entries; the kernel and entries in all; then
+    ``loop_point_batch`` (with the fallback test and the actuator entries) and ``comfort()``.
+    """
+    from railss.covariance import kernel as kn
+    from railss.track.excitation import shaping_factor
+
+    V = np.linspace(1, 500, n) / 3.6
+    chunks = [V[i : i + _BATCH] for i in range(0, n, _BATCH)]
+    sh = shaping_factor(A)  # the same track for every loop
+    print(f"where the time goes at {n} speeds, footing (a), CPU us per (speed, model):")
+    print("  model     controller           poles (complex, real) outputs | products (lag "
+          "factors) tables  shaping | kernel | points  comfort")  # fmt: skip
+    for model in ("flexible", "rigid"):
+        phi = prepare(v, model).shapes(np.array([p[1] for p in carbody_points(v)]))
+        for name, K in ks.items():
+            cl = closed_loop(v, model, K)
+            pt = looppoints._point_tables(cl, phi)
+            kt = pt.kernel
+            x = [(kt.lags[1:3] / c[:, None]).T[:, None] for c in chunks]
+            nC = kt.n_complex
+            m = [-(-len(c) // kn._BLOCK) * kn._BLOCK for c in chunks]
+            CL = [kn._products(kt, c, sh, mm) for c, mm in zip(chunks, m, strict=True)]
+            G = [kn.residue_kernel(kt, c, sh, pt.T)[1:] for c in chunks]
+            mo = kt.R.shape[1] // 4
+
+            def tables(CL=CL, m=m, kt=kt, pt=pt):
+                for (C, L), mm in zip(CL, m, strict=True):
+                    np.matmul(C.reshape(mm // kn._BLOCK, kn._BLOCK, -1), pt.T)
+                    np.matmul(L.reshape(mm // kn._BLOCK, 4 * kn._BLOCK, -1), kt.R)
+
+            def shaping(G=G, kt=kt, pt=pt, mo=mo):
+                for left, right in G:
+                    W = kn._pair_weights(kt.dist, sh[1], sh[2])
+                    np.matmul(W, right.reshape(len(right), 8, mo))
+                    kn.shaped_entries(left, right, pt.u, pt.w)
+
+            def kernel(kt=kt, pt=pt):
+                for c in chunks:
+                    _, left, right = kn.residue_kernel(kt, c, sh, pt.T)
+                    kn.shaped_entries(left, right, pt.u, pt.w)
+
+            q = kt.half
+            fns = {
+                "products": lambda kt=kt, m=m: [kn._products(kt, c, sh, mm)
+                                                for c, mm in zip(chunks, m, strict=True)],
+                "lags": lambda q=q, x=x, nC=nC: [(kn.complex_exp(q[:nC, None] * y),
+                                                  np.exp(q[nC:, None].real * y)) for y in x],
+                "tables": tables,
+                "shaping": shaping,
+                "kernel": kernel,
+                "points": lambda cl=cl, phi=phi: loop_point_batch(cl, V, A, phi),
+                "comfort": lambda m_=model, K=K: comfort(v, V * 3.6, models=m_, controller=K,
+                                                         track=A),
+            }  # fmt: skip
+            t = {k: x * 1e6 for k, x in side_by_side(fns, n, rounds=9).items()}
+            print(f"  {model:8s}  {name:20s} {len(q):3d} ({nC:2d}, {len(q) - nC:2d})"
+                  f"{mo:14d}     | {t['products']:8.2f} ({t['lags']:4.2f})  {t['tables']:6.2f} "
+                  f"{t['shaping']:8.2f} | {t['kernel']:6.2f} | {t['points']:6.2f} "
+                  f"{t['comfort']:8.2f}")  # fmt: skip
+
+
 def main() -> None:
     v = Vehicle()
     speeds = np.linspace(1, 500, 200)
@@ -203,6 +272,9 @@ def main() -> None:
         for K in ks.values():
             comfort(v, speeds, models=model, controller=K)
 
+    if "--split" in sys.argv:  # this table alone
+        split(v, ks)
+        return
     route_side_by_side(v, ks)
     if "--route" in sys.argv:  # this table alone
         return
