@@ -292,3 +292,45 @@ def test_sweep_with_forked_workers_interrupted(tmp_path, sig):
     assert target.read_text() == "old table\n"
     assert _debris(tmp_path) == []
     assert not [pid for pid in workers if _alive(pid)]
+
+
+_CHANGED_TYPE = """
+import os, signal, sys, time
+from railss.cli import main as cli, modes
+
+def run(args):
+    try:
+        os.kill(os.getpid(), {sig})
+        time.sleep(30)  # the handler raises its KeyboardInterrupt here
+    except KeyboardInterrupt:
+        # what matplotlib's compiled transforms make of it during their argument conversion
+        raise TypeError("incompatible function arguments") from None
+
+modes.run = run
+sys.argv = ["railss", "modes"]
+sys.exit(cli.main())
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_interruption_turned_into_another_exception_is_still_an_interruption(sig):
+    # seen in test_report_interrupted: a SIGINT landing inside matplotlib's affine_transform
+    # came out as TypeError, and the run ended as an internal error (status 1); the
+    # handler's interruption is kept, so the run ends as interrupted, 128 + signal
+    run = subprocess.run(
+        [sys.executable, "-c", _CHANGED_TYPE.format(sig=int(sig))],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert _check_status(run.returncode, run.stdout, run.stderr, sig)
+    assert run.stdout == ""
+
+
+def test_an_internal_error_without_a_signal_stays_an_internal_error():
+    # the other side of the rule: no signal, a TypeError is an internal error (status 1)
+    script = _CHANGED_TYPE.replace("os.kill(os.getpid(), {sig})", "raise KeyboardInterrupt")
+    script = script.replace("sys.exit(cli.main())", "cli.signals.install(); sys.exit(cli.main())")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 1
+    assert run.stderr.startswith("railss: internal error: TypeError: incompatible function")

@@ -210,6 +210,8 @@ def _run(argv: list[str] | None) -> int:
     except KeyboardInterrupt as exc:
         return _interrupted(exc)
     except Exception as exc:
+        if (interruption := signals.raised()) is not None:  # an extension changed its type
+            return _interrupted(interruption)
         if os.environ.get("RAILSS_DEBUG"):
             raise
         print(_one_line(f"railss: internal error: {type(exc).__name__}: {exc}"), file=sys.stderr)

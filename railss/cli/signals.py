@@ -15,7 +15,12 @@ finished and written its output.
 A signal that arrives while a module is being imported (matplotlib and scipy
 are imported on first use) is delivered again 10 ms later: an exception
 raised inside an extension module's initialisation would come out as an
-:class:`ImportError` ("initialization failed"), an internal error.
+:class:`ImportError` ("initialization failed"), an internal error.  An
+extension may also turn the :class:`KeyboardInterrupt` raised in its call
+into an exception of its own (matplotlib's compiled transforms report
+"incompatible function arguments", a :class:`TypeError`, when the signal
+lands while they convert their arguments); :func:`raised` then still gives
+the interruption, so that the run ends as interrupted, not as an internal error.
 """
 
 from __future__ import annotations
@@ -24,13 +29,16 @@ import os
 import signal
 import threading
 
-__all__ = ["Terminated", "exit_status", "install", "settle"]
+__all__ = ["Terminated", "exit_status", "install", "raised", "settle"]
 
 
 class Terminated(KeyboardInterrupt):
     """Raised in the main thread when the process receives SIGTERM."""
 
     signum = signal.SIGTERM
+
+
+_RAISED: list[KeyboardInterrupt] = []  # the interruption once the handler has raised it
 
 
 def _ignore(signum: int, frame) -> None:
@@ -55,9 +63,21 @@ def _handler(signum: int, frame) -> None:
     # the first signal unwinds the stack; later ones must not interrupt its clean-up
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _ignore)
-    if signum == signal.SIGTERM:
-        raise Terminated("terminated")
-    raise KeyboardInterrupt
+    exc = Terminated("terminated") if signum == signal.SIGTERM else KeyboardInterrupt()
+    _RAISED.append(exc)
+    raise exc
+
+
+def raised() -> KeyboardInterrupt | None:
+    """The interruption the handler raised in this run, if it raised one.
+
+    Returns
+    -------
+    KeyboardInterrupt or None
+        The :class:`KeyboardInterrupt` (or :class:`Terminated`) of the first
+        signal, whatever exception it became on its way up the stack.
+    """
+    return _RAISED[0] if _RAISED else None
 
 
 def install() -> bool:
@@ -73,6 +93,7 @@ def install() -> bool:
     """
     if threading.current_thread() is not threading.main_thread():
         return False
+    _RAISED.clear()
     for sig in (signal.SIGINT, signal.SIGTERM):
         if signal.getsignal(sig) is not signal.SIG_IGN:
             signal.signal(sig, _handler)
