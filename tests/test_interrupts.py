@@ -304,7 +304,7 @@ def run(args):
         time.sleep(30)  # the handler raises its KeyboardInterrupt here
     except KeyboardInterrupt:
         # what matplotlib's compiled transforms make of it during their argument conversion
-        raise TypeError("incompatible function arguments") from None
+        raise {kind}("incompatible function arguments") from None
 
 modes.run = run
 sys.argv = ["railss", "modes"]
@@ -312,13 +312,14 @@ sys.exit(cli.main())
 """
 
 
+@pytest.mark.parametrize("kind", ["TypeError", "OSError"])
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_interruption_turned_into_another_exception_is_still_an_interruption(sig):
+def test_interruption_turned_into_another_exception_is_still_an_interruption(sig, kind):
     # seen in test_report_interrupted: a SIGINT landing inside matplotlib's affine_transform
     # came out as TypeError, and the run ended as an internal error (status 1); the
     # handler's interruption is kept, so the run ends as interrupted, 128 + signal
     run = subprocess.run(
-        [sys.executable, "-c", _CHANGED_TYPE.format(sig=int(sig))],
+        [sys.executable, "-c", _CHANGED_TYPE.format(sig=int(sig), kind=kind)],
         capture_output=True,
         text=True,
         timeout=60,
@@ -330,6 +331,7 @@ def test_interruption_turned_into_another_exception_is_still_an_interruption(sig
 def test_an_internal_error_without_a_signal_stays_an_internal_error():
     # the other side of the rule: no signal, a TypeError is an internal error (status 1)
     script = _CHANGED_TYPE.replace("os.kill(os.getpid(), {sig})", "raise KeyboardInterrupt")
+    script = script.replace("{kind}", "TypeError")
     script = script.replace("sys.exit(cli.main())", "cli.signals.install(); sys.exit(cli.main())")
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert run.returncode == 1

@@ -205,6 +205,8 @@ def _run(argv: list[str] | None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return 0
     except OSError as exc:  # an output that cannot be written: the user's input
+        if (interruption := signals.raised()) is not None:  # a write the signal broke off
+            return _interrupted(interruption)
         print(_one_line(f"railss: error: {exc}"), file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
