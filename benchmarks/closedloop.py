@@ -52,7 +52,8 @@ from railss.active.closedloop import closed_loop
 from railss.active.loopbatch import loop_covariance_batch
 from railss.active.loopcov import loop_covariances, loop_integral
 from railss.active.looppoints import loop_point_batch
-from railss.covariance.batched import _BATCH, covariance_batch, rowwise_product
+from railss.covariance.batched import covariance_batch, rowwise_product
+from railss.covariance.kernel import _BATCH
 from railss.covariance.spectral import spectral_model
 from railss.model.eom import carbody_points, carbody_shape
 from railss.model.memo import MEMO

@@ -11,10 +11,18 @@ import pytest
 
 from railss.covariance.batched import covariance_batch, fallback_speeds, point_variance_batch
 from railss.covariance.integral import covariance_integral
-from railss.covariance.kernel import _BLOCK, complex_exp
+from railss.covariance.kernel import (
+    _BATCH,
+    _BLOCK,
+    complex_exp,
+    kernel_values,
+    residue_kernel,
+    shaped_entries,
+)
 from railss.covariance.profile import point_variances
 from railss.covariance.spectral import covariance_lyapunov, spectral_model
 from railss.model.eom import carbody_shape, model_bending
+from railss.track.excitation import shaping_factor
 from railss.track.spectra import OMEGA_C, OMEGA_R
 from railss.vehicle.params import Vehicle
 from tests.conftest import perturbed_vehicle
@@ -106,3 +114,23 @@ def test_a_speed_gives_the_same_bits_in_every_place_of_a_block_and_chunk(model):
             part = slice(start, min(start + k, len(V)))
             assert np.array_equal(point_variance_batch(sm, V[part], A_GOOD, phi), full_var[part])
             assert np.array_equal(covariance_batch(sm, V[part], A_GOOD), full_S[part])
+
+
+def test_kernel_values_are_the_kernel_chunk_by_chunk():
+    # kernel_values: residue_kernel and the shaping entries on chunks of _BATCH speeds,
+    # joined; against those calls made here one chunk at a time, and at no speed at all
+    sm = spectral_model(Vehicle(), "flexible")
+    tb = sm.batch_tables
+    nc = sm.n_carbody
+    rows, cols = np.triu_indices(nc)
+    shaping = shaping_factor(A_GOOD)
+    V = np.geomspace(1.0, 500.0, 2 * _BATCH + 37) / 3.6
+    got = kernel_values(tb.kernel, V, shaping, tb.T, (rows, cols))
+    parts = []
+    for i in range(0, len(V), _BATCH):
+        fixed, left, right = residue_kernel(tb.kernel, V[i : i + _BATCH], shaping, tb.T)
+        parts.append(fixed + shaped_entries(left, right, rows, cols))
+    np.testing.assert_array_equal(got, np.concatenate(parts))
+    assert kernel_values(tb.kernel, V[:0], shaping, tb.T, (rows, cols)).shape == (0, len(rows))
+    S = covariance_batch(sm, V, A_GOOD)  # the same entries, through the public route
+    np.testing.assert_array_equal(got, S[:, rows, cols])

@@ -29,9 +29,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..covariance.batched import _BATCH
 from ..covariance.heap import settle_heap
-from ..covariance.kernel import residue_kernel, rowwise_product, shaped_entries
+from ..covariance.kernel import _BATCH, kernel_values, rowwise_product
 from ..covariance.tables import (
     _LAG_WEIGHTS,
     _PAIR_J,
@@ -188,11 +187,9 @@ def _residue_batch(cl: ClosedLoop, V: np.ndarray, track) -> np.ndarray:
     m, nv = tb.De.shape[1], len(V)
     shaping = shaping_factor(track)  # the spectrum's own shaping poles (eq. 25)
     X = np.zeros((nv, m, m))  # the cross block stays zero
-    for i in range(0, nv, _BATCH):  # chunks whose work arrays stay in cache
-        fixed, left, right = residue_kernel(tb.kernel, V[i : i + _BATCH], shaping, tb.T)
-        fixed += shaped_entries(left, right, tb.rows, tb.cols)
-        X[i : i + _BATCH, tb.rows, tb.cols] = fixed
-        X[i : i + _BATCH, tb.cols, tb.rows] = fixed
+    entries = kernel_values(tb.kernel, V, shaping, tb.T, (tb.rows, tb.cols))
+    X[:, tb.rows, tb.cols] = entries
+    X[:, tb.cols, tb.rows] = entries
     return X
 
 

@@ -23,9 +23,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..covariance.batched import _BATCH
 from ..covariance.heap import settle_heap
-from ..covariance.kernel import residue_kernel, shaped_entries
+from ..covariance.kernel import kernel_values
 from ..covariance.tables import KernelTables
 from ..track.excitation import closed_loop_track, shaping_factor
 from .closedloop import ClosedLoop
@@ -123,7 +122,7 @@ def loop_point_batch(
     spec, method = closed_loop_track(track, method)
     ma, npt = len(cl.aux_names), len(phi)
     ar, ac = actuator_entries(cl)
-    var, aux = np.empty((len(V), npt)), np.full((len(V), ma, ma), np.nan)
+    var, entries = np.empty((len(V), npt)), np.empty((len(V), len(ar)))
     if method != "covariance" or not cl.residue_form_ok:
         slow = np.ones(len(V), dtype=bool)
     else:
@@ -132,17 +131,13 @@ def loop_point_batch(
     if slow.any():
         S, X = loop_covariance_batch(cl, V[slow], spec, method)
         var[slow] = np.einsum("pa,nab,pb->np", phi, S, phi)
-        aux[np.flatnonzero(slow)[:, None], ar, ac] = X[:, ar, ac]
-    fast = slice(None) if not slow.any() else np.flatnonzero(~slow)  # a slice: no copies
-    Vf = V[fast]
-    if len(Vf):
-        pt, shaping = _point_tables(cl, phi), shaping_factor(spec)
-        values = np.empty((len(Vf), npt + len(ar)))
-        for i in range(0, len(Vf), _BATCH):  # chunks whose work arrays stay in cache
-            fixed, left, right = residue_kernel(pt.kernel, Vf[i : i + _BATCH], shaping, pt.T)
-            fixed += shaped_entries(left, right, pt.u, pt.w)
-            values[i : i + _BATCH] = fixed
-        var[fast] = values[:, :npt]
-        aux[fast if isinstance(fast, slice) else fast[:, None], ar, ac] = values[:, npt:]
-    aux[:, ac, ar] = aux[:, ar, ac]
+        entries[slow] = X[:, ar, ac]
+    if not slow.all():
+        fast = ~slow if slow.any() else slice(None)  # a slice: no copies
+        pt = _point_tables(cl, phi)
+        values = kernel_values(pt.kernel, V[fast], shaping_factor(spec), pt.T, (pt.u, pt.w))
+        var[fast], entries[fast] = values[:, :npt], values[:, npt:]
+    aux = np.full((len(V), ma, ma), np.nan)
+    aux[:, ar, ac] = entries
+    aux[:, ac, ar] = entries
     return var, aux

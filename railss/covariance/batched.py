@@ -21,10 +21,10 @@ import numpy as np
 from ..track.excitation import shaping_factor
 from .heap import settle_heap
 from .integral import covariance_integral
-from .kernel import residue_kernel, rowwise_product, shaped_diagonal, shaped_entries
+from .kernel import kernel_values, rowwise_product
 from .profile import point_variances
 from .spectral import SpectralModel, covariance_lyapunov
-from .tables import GAP, KernelTables, _BatchTables, take_rows
+from .tables import GAP, KernelTables, _BatchTables
 
 __all__ = [
     "batch_tables",
@@ -90,9 +90,6 @@ def _fallback(sm: SpectralModel, V: np.ndarray, Oc: float, Or: float) -> np.ndar
         for Om in (Oc, Or):
             near |= (speed > lo / Om) & (speed < hi / Om)
     return near
-
-
-_BATCH = 500  # speeds per chunk of the kernel (railss.covariance.kernel)
 
 
 def covariance_batch(sm: SpectralModel, V, A) -> np.ndarray:
@@ -171,18 +168,12 @@ def covariance_rows(tables: _BatchTables, V: np.ndarray, A) -> np.ndarray:
 
 def _residue_rows(tb: _BatchTables, Vf: np.ndarray, shaping) -> np.ndarray:
     """Σ at the speeds Vf from the tables, shared (one vehicle) or one per speed."""
-    kt = tb.kernel
-    nc = kt.R.shape[-1] // 4
+    nc = tb.kernel.R.shape[-1] // 4
     rows, cols = np.triu_indices(nc)
     out = np.empty((len(Vf), nc, nc))
-    for i in range(0, len(Vf), _BATCH):
-        part = slice(i, i + _BATCH)
-        k = take_rows(kt, part) if kt.half.ndim == 2 else kt
-        T = tb.T[part] if tb.T.ndim == 3 else tb.T
-        fixed, left, right = residue_kernel(k, Vf[part], shaping, T)
-        fixed += shaped_entries(left, right, rows, cols)
-        out[part, rows, cols] = fixed
-        out[part, cols, rows] = fixed
+    entries = kernel_values(tb.kernel, Vf, shaping, tb.T, (rows, cols))
+    out[:, rows, cols] = entries
+    out[:, cols, rows] = entries
     return out
 
 
@@ -236,13 +227,9 @@ def point_variance_batch(sm: SpectralModel, V, A, phi) -> np.ndarray:
     if slow.any():
         S = np.array([covariance_lyapunov(sm, float(v), A) for v in V[slow]])
         out[slow] = point_variances(S, phi)
-    fast = np.flatnonzero(~slow)
-    kt, T = _point_tables(sm, phi)
-    for i in range(0, len(fast), _BATCH):
-        idx = fast[i : i + _BATCH]
-        fixed, left, right = residue_kernel(kt, V[idx], shaping, T)
-        fixed += shaped_diagonal(left, right)
-        out[idx] = fixed
+    if not slow.all():
+        kt, T = _point_tables(sm, phi)
+        out[~slow] = kernel_values(kt, V[~slow], shaping, T)
     return out
 
 

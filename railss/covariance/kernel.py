@@ -30,10 +30,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .tables import _PAIR_J, _PAIR_K, _PAIR_WEIGHT, KernelTables
+from .tables import _PAIR_J, _PAIR_K, _PAIR_WEIGHT, KernelTables, take_rows
 
 __all__ = [
     "complex_exp",
+    "kernel_values",
     "residue_kernel",
     "rowwise_product",
     "shaped_diagonal",
@@ -43,6 +44,9 @@ __all__ = [
 
 _BLOCK = 8
 """Speeds per product with shared tables: each has this many rows (zeros pad the last)."""
+
+_BATCH = 500
+"""Speeds per call of :func:`residue_kernel` in :func:`kernel_values` (work arrays in cache)."""
 
 
 def rowwise_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -292,3 +296,38 @@ def shaped_diagonal(left: np.ndarray, right: np.ndarray) -> np.ndarray:
     out = (left * right).sum(axis=1)
     out *= 2.0
     return out
+
+
+def kernel_values(tb: KernelTables, V: np.ndarray, shaping, T: np.ndarray, entries=None):
+    """Both parts of the batched residue form at every speed, in chunks of :data:`_BATCH`.
+
+    Parameters
+    ----------
+    tb : KernelTables
+        As for :func:`residue_kernel`; tables with a leading axis have one row per speed.
+    V : ndarray, shape (n,)
+        Speeds, m/s, none near a fixed pole.
+    shaping : tuple of float
+        As for :func:`residue_kernel`.
+    T : ndarray, shape ([n,] 5 (nC + nh), k)
+        As for :func:`residue_kernel`, one per speed when it has three axes.
+    entries : (rows, cols) of ndarray of int, optional
+        The outputs of each of the k values, for :func:`shaped_entries`; None for
+        the variance of each output (:func:`shaped_diagonal`, k = mo).
+
+    Returns
+    -------
+    ndarray, shape (n, k)
+        ``fixed`` plus the shaping poles' part at each speed.
+    """
+    out = [np.empty((0, T.shape[-1]))]
+    for i in range(0, len(V), _BATCH):
+        part = slice(i, i + _BATCH)
+        kt = take_rows(tb, part) if tb.half.ndim == 2 else tb
+        fixed, left, right = residue_kernel(kt, V[part], shaping, T[part] if T.ndim == 3 else T)
+        if entries is None:
+            fixed += shaped_diagonal(left, right)
+        else:
+            fixed += shaped_entries(left, right, *entries)
+        out.append(fixed)
+    return out[-1] if len(out) == 2 else np.concatenate(out)
