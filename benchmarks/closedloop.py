@@ -75,22 +75,28 @@ def cpu(fn, repeat=9):
     return best
 
 
+def dynamic_controller(n: int, seed: int = 1) -> ct.StateSpace:
+    """A stable dynamic controller of ``n`` states, six measurements and three actuators.
+
+    Random (``seed``) but fixed: ``n = 20`` is the "20-state controller" of
+    :func:`controllers`; ``n = 0`` is a static gain of the same form.
+    """
+    rng = np.random.default_rng(seed)
+    ins = ["v_pivot1", "v_pivot2", "acc_bogie1", "acc_centre", "d_sec2", "w_x3p7"]
+    A = -np.diag(rng.uniform(5, 200, n)) + rng.normal(0, 3, (n, n))
+    B = rng.normal(0, 1, (n, 6)) * np.array([1e2, 1e2, 5, 5, 5e2, 5e2])
+    C = rng.normal(0, 1, (3, n)) * 10
+    D = rng.normal(0, 1, (3, 6)) * np.array([1.5e3, 1.5e3, 5, 25, 5e3, 5e3])
+    if not n:
+        A, B, C = [], np.zeros((0, 6)), np.zeros((3, 0))
+    return ct.ss(A, B, C, D, inputs=ins, outputs=["F_sec1", "F_sec2", "F_x13p2"])
+
+
 def controllers() -> dict[str, ct.StateSpace]:
     skyhook = ct.ss(
         [], [], [], -2e4 * np.eye(2), inputs=["v_pivot1", "v_pivot2"], outputs=["F_sec1", "F_sec2"]
     )
-    rng = np.random.default_rng(1)
-    n = 20
-    ins = ["v_pivot1", "v_pivot2", "acc_bogie1", "acc_centre", "d_sec2", "w_x3p7"]
-    dynamic = ct.ss(
-        -np.diag(rng.uniform(5, 200, n)) + rng.normal(0, 3, (n, n)),
-        rng.normal(0, 1, (n, 6)) * np.array([1e2, 1e2, 5, 5, 5e2, 5e2]),
-        rng.normal(0, 1, (3, n)) * 10,
-        rng.normal(0, 1, (3, 6)) * np.array([1.5e3, 1.5e3, 5, 25, 5e3, 5e3]),
-        inputs=ins,
-        outputs=["F_sec1", "F_sec2", "F_x13p2"],
-    )
-    return {"static skyhook": skyhook, "20-state controller": dynamic}
+    return {"static skyhook": skyhook, "20-state controller": dynamic_controller(20)}
 
 
 def _former_point_batch(cl, V, spec, phi, method="covariance"):

@@ -97,6 +97,60 @@ def test_closed_loop_pole_on_a_track_filter_pole():
     assert np.max(np.abs(nmv_at(v, "flexible", S, xs) / nmv_at(v, "flexible", ref, xs) - 1)) < 1e-8
 
 
+@pytest.mark.parametrize("model", ["flexible", "rigid"])
+def test_joint_state_form_on_a_pole_against_the_lyapunov_form(model):
+    # the joint-state form takes every axle pair at once; at the coincidences of the
+    # test above (the slowest and the fastest real pole below 500 km/h) both of its
+    # covariances against the Lyapunov chain, which has no residues and no pair sums
+    from railss.active.loopcov import _modal_covariance
+    from railss.track.spectra import OMEGA_C
+
+    cl = closed_loop(Vehicle(), model, dynamic_controller(scale=0.5))
+    lam = cl.poles[(np.abs(cl.poles.imag) < 1e-9) & (-cl.poles.real * 3.6 / OMEGA_C < 500)]
+    nc = cl.n_carbody
+    for V in (-lam.real.max() / OMEGA_C, -lam.real.min() / OMEGA_C):
+        X = _modal_covariance(cl, V, A_POOR)
+        acc, aux = loop_covariances(cl, V, A_POOR, method="lyapunov")
+        for x, y in ((X[:nc, :nc], acc), (X[nc:, nc:], aux)):
+            d = np.sqrt(np.outer(np.diag(y), np.diag(y)))  # entry scale (Cauchy-Schwarz)
+            assert np.max(np.abs(x - y) / d) < 1e-10  # 9e-12 seen (flexible, 50 km/h)
+
+
+def _phi_by_quadrature(q: complex, s: float, d: float) -> complex:
+    """∫_0^d e^{q(d-u)} e^{s u} du by adaptive quadrature, real and imaginary parts."""
+    from scipy.integrate import quad
+
+    def part(u, which):
+        return getattr(np.exp(q * (d - u) + s * u), which)
+
+    re = quad(part, 0, d, args=("real",), epsabs=0, epsrel=1e-13)[0]
+    return re + 1j * quad(part, 0, d, args=("imag",), epsabs=0, epsrel=1e-13)[0]
+
+
+def test_phi_of_arrays_is_phi_of_each_pair():
+    # _phi of the joint-state form at all (shaping pole, lag) pairs at once, against one
+    # call per pair, on both of its branches: the series where |(p - s) Δ| < 0.1
+    from railss.active.loopcov import _phi
+
+    p = np.array([-0.5 + 2j, -3.0 + 0j, -40.0 + 150j, -7.0 + 1e-9j])
+    s, dt = np.array([-3.0 + 1e-4, -11.0]), np.array([0.0, 1e-3, 0.03, 0.4, 2.5])
+    got = _phi(p, s, dt[:, None])
+    assert got.shape == (5, 2, 4)
+    near = np.abs((p - s[:, None]) * dt[:, None, None]) < 0.1
+    assert near.any()
+    assert not near.all()
+    for i, d in enumerate(dt):
+        for j, sj in enumerate(s):
+            assert np.array_equal(got[i, j], _phi(p, sj, d))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                closed = (np.exp(p * d) - np.exp(sj * d)) / (p - sj)
+            far = ~near[i, j]
+            np.testing.assert_allclose(got[i, j][far], closed[far], rtol=1e-13)
+            for n in np.flatnonzero(near[i, j]):  # the series against the integral itself
+                ref = _phi_by_quadrature(p[n], sj, d)
+                assert abs(got[i, j, n] - ref) <= 3e-13 * abs(ref)
+
+
 @pytest.mark.parametrize("kmh", [2.0, 250.0])
 def test_lyapunov_form_agrees(kmh):
     cl = closed_loop(perturbed_vehicle(5), "flexible", dynamic_controller(seed=3, scale=0.5))

@@ -39,6 +39,7 @@ velocity (``d_sec_i'`` for ``F_sec_i``, the carbody velocity at ``x`` for
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -159,27 +160,36 @@ def _modal(cl: ClosedLoop) -> _Modal:
     return out
 
 
-def _phi(p: np.ndarray, s: float, dt: float) -> np.ndarray:
-    """∫_0^Δ e^{p(Δ-u)} e^{s u} du = (e^{pΔ} - e^{sΔ})/(p - s), also where p ≈ s."""
+_EXPRL = 1.0 / np.array([math.factorial(k + 1) for k in range(10, -1, -1)])
+"""1/(k + 1)! for k = 10, ..., 0: the series of (e^z - 1)/z to z^10 (within 2e-20 for |z| < 0.1)."""
+
+
+def _phi(p: np.ndarray, s, dt) -> np.ndarray:
+    """∫_0^Δ e^{p(Δ-u)} e^{s u} du = (e^{pΔ} - e^{sΔ})/(p - s), also where p ≈ s.
+
+    ``p`` of shape (n,), ``s`` and ``Δ = dt`` numbers or arrays of one shape
+    (...): the result has shape (..., n).
+    """
+    s, dt = np.asarray(s)[..., None], np.asarray(dt)[..., None]
     z = (p - s) * dt
     near = np.abs(z) < 0.1
     with np.errstate(divide="ignore", invalid="ignore"):
         far = (np.exp(p * dt) - np.exp(s * dt)) / (p - s)
     zn = np.where(near, z, 0.0)
-    series = 1 + zn / 2 + zn**2 / 6 + zn**3 / 24 + zn**4 / 120 + zn**5 / 720 + zn**6 / 5040
+    series = np.full(zn.shape, _EXPRL[0], dtype=complex)  # (e^z - 1)/z = Σ z^k / (k + 1)!
+    for c in _EXPRL[1:]:
+        series *= zn
+        series += c
     return np.where(near, np.exp(s * dt) * dt * series, far)
 
 
-def _modal_covariance(cl: ClosedLoop, V: float, track) -> np.ndarray:
-    """Both channels' covariance from the joint state X = [η, η', ξ_1..ξ_n] (exact).
+def _joint_state(md: _Modal, V: float, track) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The stationary covariance P of X = [η, η', ξ_1..ξ_n], and the shaping filter's modes.
 
-    The stationary covariance P of X is in closed form (the shaping filter's,
-    then ``E[ξ_p f]`` from a 2×2 system per pole, ``E[ξ_a ξ_b*]`` from
-    ``p_a + p_b*``); ``E[X(t+Δ) X(t)ᴴ] = e^{AΔ} P`` with the coupling block of
-    ``e^{AΔ}`` from :func:`_phi`, exact where a closed-loop pole meets a
-    pole of the shaping filter.
+    P in closed form: the shaping filter's, then ``E[ξ_p f]`` from a 2×2 system
+    per pole, ``E[ξ_a ξ_b*]`` from ``p_a + p_b*``.  ``Wf`` diagonalises the
+    filter, ``A_f = Wf diag(-a, -b) Wf⁻¹``; ``s0`` are its poles ``-a, -b``.
     """
-    md = _modal(cl)
     p = md.poles
     c2, Oc, Or = shaping_factor(track)  # the spectrum's own shaping poles (eq. 25)
     a, b = V * Oc, V * Or
@@ -195,22 +205,31 @@ def _modal_covariance(cl: ClosedLoop, V: float, track) -> np.ndarray:
     P[2:, :2] = Pxf
     P[:2, 2:] = Pxf.conj().T
     P[2:, 2:] = Pxx
-    # shaping filter A_f = W diag(-a, -b) W⁻¹, W = [[1, 1], [-a, -b]]
-    Wf = np.array([[1.0, 1.0], [-a, -b]])
+    return P, np.array([[1.0, 1.0], [-a, -b]]), np.array([-a, -b])
+
+
+def _modal_covariance(cl: ClosedLoop, V: float, track) -> np.ndarray:
+    """Both channels' covariance from the joint state X = [η, η', ξ_1..ξ_n] (exact).
+
+    With P of :func:`_joint_state`, ``E[X(t+Δ) X(t)ᴴ] = e^{AΔ} P`` with the
+    coupling block of ``e^{AΔ}`` from :func:`_phi`, exact where a closed-loop
+    pole meets a pole of the shaping filter; every axle pair at once.
+    """
+    md = _modal(cl)
+    p = md.poles
+    P, Wf, s0 = _joint_state(md, V, track)
     Wi = np.linalg.inv(Wf)
-    s0 = (-a, -b)
     tau = md.offsets / V
-    lag = tau[md.j] - tau[md.k]
+    lag = tau[md.j] - tau[md.k]  # per axle pair (j, k)
     Cf = np.stack([md.De, md.Dd], axis=2)  # (4, m, 2)
-    X = np.zeros((md.r.shape[2],) * 2, dtype=complex)
-    for jj, kk_, dt, w in zip(md.j, md.k, lag, md.weight, strict=True):
-        Ef = (Wf * np.exp(np.array(s0) * dt)) @ Wi
-        Q = sum(np.outer(_phi(p, s0[i], dt), Wi[i]) for i in range(2))  # (n, 2)
-        rj = md.r[jj]  # (n, m)
-        T = np.concatenate([Cf[jj] @ Ef + rj.T @ Q, rj.T * np.exp(p * dt)[None, :]], axis=1)
-        Ck = np.concatenate([Cf[kk_], md.r[kk_].T], axis=1)  # (m, N)
-        X += w * (T @ P) @ Ck.conj().T
-    X = X.real
+    Ef = (Wf * np.exp(np.multiply.outer(lag, s0))[:, None, :]) @ Wi  # (pairs, 2, 2)
+    Q = np.swapaxes(_phi(p, s0, lag[:, None]), 1, 2) @ Wi  # (pairs, n, 2)
+    rj = np.swapaxes(md.r[md.j], 1, 2)  # (pairs, m, n)
+    T = np.concatenate(
+        [Cf[md.j] @ Ef + rj @ Q, rj * np.exp(np.multiply.outer(lag, p))[:, None]], axis=2
+    )
+    Ck = np.concatenate([Cf[md.k], np.swapaxes(md.r[md.k], 1, 2)], axis=2)  # (pairs, m, N)
+    X = np.tensordot(md.weight, (T @ P) @ np.swapaxes(Ck, 1, 2).conj(), axes=1).real
     return X + X.T
 
 
