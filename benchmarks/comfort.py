@@ -10,8 +10,9 @@ With ``--base DIR`` (a checkout of an earlier commit, e.g.
 ``git worktree add --detach /tmp/base main~3``) the next table puts
 ``railss.comfort`` of that checkout next to this one's, passive and with the two
 controllers of ``benchmarks/closedloop.py`` (a static skyhook, a 20-state
-controller), at 1 and 1000 speeds, both timed in this run (each in a fresh
-subprocess, the base with ``PYTHONPATH=DIR``, in turns).
+controller), at 1 and 1000 speeds, and passive with the 1000 speeds given as a
+list of floats, both timed in this run (each in a fresh subprocess, the base
+with ``PYTHONPATH=DIR``, in turns).
 
 Times are CPU seconds of this process (``time.process_time``, best of several
 runs) with one BLAS thread, so that other work on a shared machine inflates
@@ -117,6 +118,14 @@ for model in ("flexible", "rigid"):
                 railss.comfort(v, speeds, models=model, controller=K)
                 best = min(best, time.process_time() - t)
             out[f"{model}|{name}|{n}"] = best / n * 1e6
+    speeds = np.linspace(1.0, 500.0, 1000).tolist()  # a list of floats, as a script may give
+    railss.comfort(v, speeds, models=model)
+    best = float("inf")
+    for _ in range(7):
+        t = time.process_time()
+        railss.comfort(v, speeds, models=model)
+        best = min(best, time.process_time() - t)
+    out[f"{model}|passive, a list|1000"] = best / 1000 * 1e6
 print(json.dumps(out))
 """
 

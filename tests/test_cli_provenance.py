@@ -119,6 +119,21 @@ def test_a_table1_total_and_a_lone_mass_are_noted_on_stderr(capsys):
     assert (code, err) == (0, "")
 
 
+def test_a_refused_command_prints_its_error_line_alone(capsys, tmp_path, monkeypatch):
+    # the notes wait for the command's end: a later refusal (here an --out that is a file
+    # where figures needs a directory) prints its one line, without the note before it
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "real.png").write_bytes(b"")
+    code, out, err = run(capsys, "figures", "--out", "real.png", "--set", "m_c=1_000")
+    assert (code, out) == (2, "")
+    assert err.splitlines() == [err.strip()]
+    assert err.startswith("railss: error: --out = ")
+    code, _, err = run(capsys, "params", "--set", "m_c=40000", "--set", "c_zc=-1")
+    assert code == 2
+    assert len(err.splitlines()) == 1
+    assert "note" not in err
+
+
 def test_scale_inertia(capsys):
     code, out, err = run(capsys, "params", "--json", "--set", "m_c=40000", "--set", "m_b=1600",
                          "--scale-inertia")  # fmt: skip

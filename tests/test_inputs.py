@@ -212,6 +212,25 @@ def test_as_speeds_takes_iterables_and_refuses_the_rest():
         assert fragment in str(exc.value)
 
 
+def test_a_list_of_plain_numbers_gives_check_speed_s_values_and_errors():
+    # lists and tuples of floats and ints are checked as one array: the same floats as one
+    # check_speed call per speed, and the same first error (its name, value and rule)
+    rng = np.random.default_rng(7)
+    speeds = [*rng.uniform(0.001, 600, 500).tolist(), 0.001, 600, 1, 250, 3]
+    ref = [check_speed(v) for v in speeds]
+    for given in (speeds, tuple(speeds), [np.float64(v) for v in speeds]):
+        got = as_speeds(given)
+        assert got == ref
+        assert all(type(v) is float for v in got)
+    for bad in (float("nan"), float("inf"), 0.0, -1.0, 600.5, 1e-4, 10**400, True, "3", None):
+        given = [250.0, 120, bad, 700.0]
+        with pytest.raises(InputError) as fast:
+            as_speeds(given)
+        with pytest.raises(InputError) as slow:
+            [check_speed(v) for v in given]
+        assert (fast.value.name, str(fast.value)) == (slow.value.name, str(slow.value))
+
+
 # ----------------------------------------------- numeric options of issue 10
 @pytest.mark.parametrize(
     ("argv", "fragments"),

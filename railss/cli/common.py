@@ -17,7 +17,7 @@ from ..vehicle.modaldata import MAX_BENDING, BeamCarbody, read_modal_file
 from ..vehicle.paramfile import read_values, read_vehicle
 from ..vehicle.params import Vehicle
 from .equipment import equipped_vehicle
-from .provenance import scale_inertia, vehicle_notes
+from .provenance import hold_notes, scale_inertia, vehicle_notes
 from .ranges import parse_range
 
 __all__ = [
@@ -356,7 +356,8 @@ def track_argument(args: argparse.Namespace) -> float | str:
 def vehicle_from(args: argparse.Namespace) -> Vehicle:
     """The vehicle from ``--params``, ``--set`` (a later value wins), ``--modes`` and ``--bending``.
 
-    Notes go to stderr (:func:`railss.cli.provenance.vehicle_notes`): a value
+    Notes go to stderr when the command succeeds (:func:`railss.cli.provenance.vehicle_notes`,
+    held until then): a value
     equal to a Table 1 total for its element count, a mass changed without
     its inertia; ``--scale-inertia`` scales the inertia with the mass.
 
@@ -385,8 +386,7 @@ def vehicle_from(args: argparse.Namespace) -> Vehicle:
     scaled = bool(getattr(args, "scale_inertia", False))
     texts = getattr(args, "equipment", None) or ()
     vehicle, values = equipped_vehicle(values, args.set, texts, scale_inertia if scaled else None)
-    for note in vehicle_notes(values, scaled=scaled):  # stdout and the status are unchanged
-        print(note, file=sys.stderr)
+    hold_notes(vehicle_notes(values, scaled=scaled))  # on stderr if the command succeeds
     carbody = _carbody(getattr(args, "modes", None), getattr(args, "bending", None))
     return vehicle if carbody is None else vehicle.replace(carbody=carbody)
 

@@ -21,6 +21,7 @@ from .. import __version__
 from ..errors import RailssError
 from . import signals
 from .common import POINT_OPTIONS, option_names
+from .provenance import release_notes
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
@@ -189,10 +190,13 @@ def _interrupted(exc: KeyboardInterrupt) -> int:
 
 def _run(argv: list[str] | None) -> int:
     """Parse and run one command; every failure becomes its exit status."""
+    succeeded = False
     try:
         args = build_parser().parse_args(argv)
         with option_names(POINT_OPTIONS):  # the points every command takes
-            return int(args._run(args) or 0)
+            status = int(args._run(args) or 0)
+        succeeded = status not in (1, 2)  # 0, or 3: a sweep with failed cases, written
+        return status
     except _UsageError as exc:
         print(_one_line(str(exc)), file=sys.stderr)
         return 2
@@ -218,6 +222,8 @@ def _run(argv: list[str] | None) -> int:
             raise
         print(_one_line(f"railss: internal error: {type(exc).__name__}: {exc}"), file=sys.stderr)
         return 1
+    finally:
+        release_notes(succeeded)  # the vehicle notes; a refused command has its one line only
 
 
 def _one_line(message: str) -> str:

@@ -12,7 +12,10 @@ parameters that differ from Table 1, name -> value), ``vehicle_file`` (the
 The vehicle notes of :func:`vehicle_notes` go to stderr: a ``--set`` value
 equal to a Table 1 *total* for its element count (``k_zc = 2.4e6`` is Table
 1's ``4k_zc``; the symbol is per spring element), and a mass changed without
-its pitch inertia (``--scale-inertia`` keeps the radius of gyration).
+its pitch inertia (``--scale-inertia`` keeps the radius of gyration).  They are
+held (:func:`hold_notes`) until the command ends and printed only when it
+succeeds (:func:`release_notes`): a command refused with status 2 prints its
+one error line alone.
 """
 
 from __future__ import annotations
@@ -32,7 +35,9 @@ __all__ = [
     "ELEMENT_COUNTS",
     "INERTIA_OF",
     "Provenance",
+    "hold_notes",
     "provenance",
+    "release_notes",
     "scale_inertia",
     "vehicle_changes",
     "vehicle_notes",
@@ -52,6 +57,43 @@ _TABLE1 = Vehicle()
 
 def _defaults() -> dict[str, float]:
     return {f.name: f.default for f in dataclasses.fields(Vehicle) if f.name in PARAMETER_NAMES}
+
+
+_HELD: list[str] = []  # notes of the running command, printed when it has succeeded
+
+
+def hold_notes(lines: list[str]) -> None:
+    """Keep stderr notes until the command ends (:func:`release_notes`).
+
+    Parameters
+    ----------
+    lines : list of str
+        Whole lines, each starting ``railss: note:``.
+
+    Returns
+    -------
+    None
+    """
+    _HELD.extend(lines)
+
+
+def release_notes(succeeded: bool) -> None:
+    """Print the held notes on stderr if the command succeeded, and forget them.
+
+    Parameters
+    ----------
+    succeeded : bool
+        False for a command that ends with an error (its one line is all stderr says).
+
+    Returns
+    -------
+    None
+    """
+    lines = _HELD[:]
+    _HELD.clear()
+    if succeeded:
+        for line in lines:
+            print(line, file=sys.stderr)
 
 
 def vehicle_notes(values: dict[str, float], *, scaled: bool = False) -> list[str]:

@@ -129,6 +129,10 @@ def check_speed(speed_kmh: object, name: str = "speed") -> float:
     return value
 
 
+_PLAIN = {float, int, np.float64, np.int64}
+"""Types of speed that :func:`as_speeds` checks as one array (float() of each is one rounding)."""
+
+
 def as_speeds(speeds_kmh: object, *, name: str = "speeds_kmh") -> list[float]:
     """One speed or several, as a list of checked speeds in km/h.
 
@@ -158,18 +162,26 @@ def as_speeds(speeds_kmh: object, *, name: str = "speeds_kmh") -> list[float]:
         return a.astype(float).tolist()
     if isinstance(speeds_kmh, str | bytes):  # a text is not a list of characters
         return [check_speed(speeds_kmh)]
-    try:
-        as_real(speeds_kmh)
-    except TypeError:
-        pass
-    else:
-        return [check_speed(speeds_kmh)]
+    if not isinstance(speeds_kmh, list | tuple):  # a list is no number (and its repr is slow)
+        try:
+            as_real(speeds_kmh)
+        except TypeError:
+            pass
+        else:
+            return [check_speed(speeds_kmh)]
     try:
         items = list(speeds_kmh)
     except TypeError:
         raise InputError(name, speeds_kmh, "must be a speed in km/h or a list of them") from None
     if not items:
         raise InputError(name, speeds_kmh, "must hold at least one speed")
+    if set(map(type, items)) <= _PLAIN:  # plain numbers: one array check, not one per speed
+        try:
+            b = np.array(items, dtype=float)
+        except OverflowError:  # an int beyond a float: check_speed names it
+            b = None
+        if b is not None and np.all((b >= MIN_SPEED_KMH) & (b <= MAX_SPEED_KMH)):
+            return b.tolist()
     return [check_speed(v) for v in items]
 
 
