@@ -162,7 +162,8 @@ def loop_fallback_speeds(cl: ClosedLoop, V, track="poor") -> np.ndarray:
         return np.ones(len(V), dtype=bool)
     tb = loop_batch_tables(cl)
     u = V[:, None] * np.array(shaping_factor(track)[1:])  # (nV, 2)
-    return np.any(_within(u, tb.near, tb.reach), axis=1)
+    near = _within(u, tb.near, tb.reach)
+    return near[:, 0] | near[:, 1]  # either shaping pole (np.any over 2 columns costs 20 µs)
 
 
 def _within(u: np.ndarray, near: np.ndarray, reach: np.ndarray) -> np.ndarray:
