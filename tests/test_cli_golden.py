@@ -8,6 +8,9 @@ for the passive vehicle and the closed loop (railss.covariance.kernel): its
 arithmetic moved N_MV and a_w_rms by at most 4.7e-16 relative and any number by
 at most 8.9e-16 absolute (the sweep's model_error, a difference of two such
 numbers, by up to 1.4e-13 relative); the text outputs, rounded, did not change.
+They were written again when the kernel took A out of its shaping weights (so
+that a tiny A scales exactly): N_MV, a_w_rms and N_max moved by at most 4.4e-16
+relative and model_error by 3.9e-14 relative.
 
 The only permitted differences are the provenance railss adds to every output:
 the one header line that starts every text output, the top-level ``"inputs"``

@@ -134,3 +134,38 @@ def test_kernel_values_are_the_kernel_chunk_by_chunk():
     assert kernel_values(tb.kernel, V[:0], shaping, tb.T, (rows, cols)).shape == (0, len(rows))
     S = covariance_batch(sm, V, A_GOOD)  # the same entries, through the public route
     np.testing.assert_array_equal(got, S[:, rows, cols])
+
+
+@pytest.mark.parametrize("A", [1e-100, 1e-200, 1e-300])
+def test_variances_are_proportional_to_A_down_to_the_smallest_A(A):
+    # eq. (23): the track's spectrum, hence every variance, is proportional to A; the
+    # kernel keeps A out of its weights κ (κ_a κ_b ∝ A² underflowed below A ~ 1e-150 and
+    # gave NaN), so that a tiny A scales the variances of the paper's A exactly
+    import control as ct
+
+    from railss.ride.comfort_index import comfort
+    from railss.track.standard import ore_b176
+
+    v = Vehicle()
+    skyhook = ct.ss([], [], [], -2e4 * np.eye(2), inputs=["v_pivot1", "v_pivot2"],
+                    outputs=["F_sec1", "F_sec2"])  # fmt: skip
+    speeds = [20.0, 120.0, 250.0, 400.0]
+    for K in (None, skyhook):
+        for model in ("flexible", "rigid"):
+            ref = comfort(v, speeds, models=model, track=A_GOOD, controller=K).data["a_w_rms"]
+            got = comfort(v, speeds, models=model, track=ore_b176(A), controller=K).data["a_w_rms"]
+            np.testing.assert_allclose(got, ref * np.sqrt(A / A_GOOD), rtol=3e-15, atol=0)
+
+
+def test_an_A_below_the_smallest_is_refused():
+    from railss.errors import InputError
+    from railss.track.spectra import MIN_TRACK_A, track_constant
+    from railss.track.standard import ore_b176
+
+    assert track_constant(MIN_TRACK_A) == MIN_TRACK_A
+    for refuse, name in ((lambda: track_constant(MIN_TRACK_A / 2), "track_A"),
+                         (lambda: ore_b176(5e-324), "A")):  # fmt: skip
+        with pytest.raises(InputError) as exc:
+            refuse()
+        assert exc.value.name == name
+        assert "1e-300" in str(exc.value)

@@ -141,19 +141,20 @@ def _products(tb: KernelTables, V: np.ndarray, shaping, rows: int) -> tuple[np.n
         Per lag, ``Re c, Im c`` of each complex pole in turn, then c of each
         real pole (the row order of ``T``).
     L : ndarray, shape (rows, 4, nC + nh + n_direct)
-        ``κ_q R_q(p)`` at ``s_q = -a, -b, a, b`` (κ = 1 at ``a``, ``b``), as
+        ``κ_q R_q(p)`` at ``s_q = -a, -b, a, b`` (κ per unit ``c2``; 1 at ``a``, ``b``), as
         ``Re, Im`` of each complex pole in turn, then each real pole, then
         ``κ_q`` and ``κ_q s_q`` (the row order of ``tb.R``), so that ``L @ R``
-        is ``κ_q G_j(s_q)``.  Rows from ``len(V)`` on are zero.
+        is ``κ_q G_j(s_q)`` per unit ``c2``.  Rows from ``len(V)`` on are zero.
     """
     c2, Oc, Or = shaping
     n, nC, nd = len(V), tb.n_complex, tb.n_direct
     p = tb.half.T if tb.half.ndim == 2 else tb.half[:, None]  # (nh, n) or (nh, 1)
     nh = p.shape[0]
     s = np.multiply.outer([-Oc, -Or, Oc, Or], V)  # the points -a, -b, a, b
-    # κ_a = g² / ((b - a) 2a (a + b)) and κ_b, speed-independent (g² = c2 V³, eq. 25), go
-    # into R at -a and -b, and out of F(p) F(-p) = g² R(-a) R(-b) R(a) R(b)
-    kappa = c2 / (2 * np.array([Oc * (Or - Oc), Or * (Oc - Or)]) * (Oc + Or))
+    # κ_a = g² / ((b - a) 2a (a + b)) and κ_b, speed-independent (g² = c2 V³, eq. 25), per
+    # unit c2 (κ ∝ c2: A enters linearly, whatever its size), go into R at -a and -b, and out
+    # of F(p) F(-p) = g² R(-a) R(-b) R(a) R(b); residue_kernel scales the κ rows by c2
+    kappa = 1.0 / (2 * np.array([Oc * (Or - Oc), Or * (Oc - Or)]) * (Oc + Or))
     g2_k = (c2 / (kappa[0] * kappa[1])) * V**3
     x = (tb.lags[..., 1:3] / V[:, None]).T[:, None]  # (2, 1, n): d1/V, d2/V
     C, L = np.empty((rows, 5, nC + nh)), np.empty((rows, 4, nC + nh + nd))
@@ -255,10 +256,11 @@ def residue_kernel(tb: KernelTables, V: np.ndarray, shaping, T: np.ndarray):
         C, L = _products(tb, V, shaping, n)
         fixed = np.matmul(C.reshape(n, 1, -1), T)[:, 0]
         G = np.matmul(L, tb.R)
-    # G: κ G_j at -a, -b, then G_j at a, b
+    # G: κ G_j at -a, -b (κ per unit c2), then G_j at a, b
     mo = G.shape[-1] // 4
     right = np.matmul(_pair_weights(tb.dist, Oc, Or), G[:, 2:].reshape(n, 8, mo))
-    return fixed, G[:, :2].reshape(n, 8, mo), right
+    left = G[:, :2].reshape(n, 8, mo) * shaping[0]
+    return fixed, left, right
 
 
 def shaped_entries(left: np.ndarray, right: np.ndarray, rows, cols) -> np.ndarray:

@@ -36,6 +36,7 @@ from railss.vehicle.params import as_real
 __all__ = [
     "MAX_SPEED_KMH",
     "MIN_SPEED_KMH",
+    "MIN_TRACK_A",
     "OMEGA_C",
     "OMEGA_R",
     "TRACK_QUALITY",
@@ -58,6 +59,9 @@ OMEGA_R = 0.0206  # rad/m
 # of the German high-speed spectra, high and low irregularity, below)
 TRACK_QUALITY = {"poor": 1.080e-6, "good": 4.032e-7}
 
+MIN_TRACK_A = 1e-300
+"""Smallest A of eq. (23) taken, rad·m: the variances, proportional to A, stay normal floats."""
+
 
 def _is_real_number(x: object) -> bool:
     return isinstance(x, Real) and not isinstance(x, bool)
@@ -70,7 +74,8 @@ def track_constant(track: str | float = "poor") -> float:
     ----------
     track : {"poor", "good"} or float
         A track quality of :data:`TRACK_QUALITY` (``"poor"`` is the track of
-        the paper's figures), or the value of A itself, rad·m, finite and > 0.
+        the paper's figures), or the value of A itself, rad·m, from
+        :data:`MIN_TRACK_A` to 1.
 
     Returns
     -------
@@ -81,7 +86,7 @@ def track_constant(track: str | float = "poor") -> float:
     ------
     InputError
         Named ``"track"`` for an unknown name or type, ``"track_A"`` for a
-        number that is not finite and positive.
+        number outside ``[MIN_TRACK_A, 1]`` (NaN included).
     """
     if isinstance(track, str) and track in TRACK_QUALITY:
         return TRACK_QUALITY[track]
@@ -89,8 +94,9 @@ def track_constant(track: str | float = "poor") -> float:
         rule = f"must be one of {', '.join(TRACK_QUALITY)} or a number A > 0"
         raise InputError("track", track, rule)
     A = float(track)
-    if not 0.0 < A <= 1.0:  # NaN and inf fail too; the poor track has 1.08e-6
-        raise InputError("track_A", track, "must be a finite number > 0 and at most 1 (rad·m)")
+    if not MIN_TRACK_A <= A <= 1.0:  # NaN and inf fail too; the poor track has 1.08e-6
+        rule = f"must be a finite number from {MIN_TRACK_A:g} to 1 (rad·m)"
+        raise InputError("track_A", track, rule)
     return A
 
 

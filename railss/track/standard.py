@@ -14,7 +14,15 @@ import numpy as np
 
 from railss.errors import InputError
 
-from .spectra import OMEGA_C, OMEGA_R, TRACK_QUALITY, _check_speed, _is_real_number, track_constant
+from .spectra import (
+    MIN_TRACK_A,
+    OMEGA_C,
+    OMEGA_R,
+    TRACK_QUALITY,
+    _check_speed,
+    _is_real_number,
+    track_constant,
+)
 
 __all__ = ["TRACK_ALIASES", "TRACK_SPECTRA", "TrackSpectrum", "ore_b176", "track_spectrum"]
 
@@ -157,7 +165,8 @@ def ore_b176(
     Parameters
     ----------
     A, Omega_c, Omega_r : float
-        Track constant, rad·m, corner wave numbers, rad/m: finite and > 0.
+        Track constant, rad·m (at least :data:`railss.track.spectra.MIN_TRACK_A`),
+        corner wave numbers, rad/m: finite and > 0.
     name, source : str
         Its name, and where it comes from.
 
@@ -170,6 +179,8 @@ def ore_b176(
     for key, value in p.items():
         if not _is_real_number(value) or not (math.isfinite(value) and value > 0):
             raise InputError(key, value, "must be a finite number > 0")
+    if A < MIN_TRACK_A:  # the variances are proportional to A
+        raise InputError("A", A, f"must be at least {MIN_TRACK_A:g} rad·m")
     p = types.MappingProxyType({k: float(v) for k, v in p.items()})
     factor = math.sqrt(p["A"] * p["Omega_c"] ** 2), (-p["Omega_c"], -p["Omega_r"])  # eq. (25), V=1
     return TrackSpectrum(name, "ore-b176", p, source, True, *factor)
