@@ -128,13 +128,13 @@ def test_bad_track_name(bad):
     assert "must be one of poor, good" in str(info.value)
 
 
-@pytest.mark.parametrize("bad", [0.0, -1e-6, math.inf, math.nan, -math.inf])
+@pytest.mark.parametrize("bad", [0.0, -1e-6, math.inf, math.nan, -math.inf, 5e-324, 2.0])
 def test_bad_track_number(bad):
     with pytest.raises(ValueError, match="track_A = ") as info:
         track.track_constant(bad)
     assert isinstance(info.value, InputError)
     assert info.value.name == "track_A"
-    assert "finite number > 0" in str(info.value)
+    assert "finite number from 1e-300 to 1" in str(info.value)
     with pytest.raises(InputError, match="track_A"):
         track.shaping_abcd(10.0, bad)
 
