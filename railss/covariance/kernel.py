@@ -153,7 +153,7 @@ def _products(tb: KernelTables, V: np.ndarray, shaping, rows: int) -> tuple[np.n
     s = np.multiply.outer([-Oc, -Or, Oc, Or], V)  # the points -a, -b, a, b
     # κ_a = g² / ((b - a) 2a (a + b)) and κ_b, speed-independent (g² = c2 V³, eq. 25), per
     # unit c2 (κ ∝ c2: A enters linearly, whatever its size), go into R at -a and -b, and out
-    # of F(p) F(-p) = g² R(-a) R(-b) R(a) R(b); residue_kernel scales the κ rows by c2
+    # of F(p) F(-p) = g² R(-a) R(-b) R(a) R(b); residue_kernel puts c2 into the pair weights
     kappa = 1.0 / (2 * np.array([Oc * (Or - Oc), Or * (Oc - Or)]) * (Oc + Or))
     g2_k = (c2 / (kappa[0] * kappa[1])) * V**3
     x = (tb.lags[..., 1:3] / V[:, None]).T[:, None]  # (2, 1, n): d1/V, d2/V
@@ -240,10 +240,11 @@ def residue_kernel(tb: KernelTables, V: np.ndarray, shaping, T: np.ndarray):
     fixed : ndarray, shape (n, k)
         The fixed poles' part, ``c @ T``.
     left, right : ndarray, shape (n, 8, mo)
-        ``κ G_j(-s)`` and ``Σ_k w_jk e^{-Ω d_jk} G_k(s)`` at ``s = a`` (rows
-        0-3, axles j) and ``s = b`` (rows 4-7), for each output: the shaping
-        poles' part is ``S = leftᵀ right`` (:func:`shaped_entries`,
-        :func:`shaped_diagonal`).
+        ``(κ / c2) G_j(-s)`` and ``c2 Σ_k w_jk e^{-Ω d_jk} G_k(s)`` at ``s = a``
+        (rows 0-3, axles j) and ``s = b`` (rows 4-7), for each output, with
+        ``c2 = A Ω_c²`` of ``shaping`` (κ ∝ c2: A enters once, whatever its
+        size): the shaping poles' part is ``S = leftᵀ right``
+        (:func:`shaped_entries`, :func:`shaped_diagonal`).
     """
     _, Oc, Or = shaping
     n = len(V)
@@ -256,11 +257,10 @@ def residue_kernel(tb: KernelTables, V: np.ndarray, shaping, T: np.ndarray):
         C, L = _products(tb, V, shaping, n)
         fixed = np.matmul(C.reshape(n, 1, -1), T)[:, 0]
         G = np.matmul(L, tb.R)
-    # G: κ G_j at -a, -b (κ per unit c2), then G_j at a, b
+    # G: κ G_j at -a, -b (κ per unit c2), then G_j at a, b; c2 goes with the pair weights
     mo = G.shape[-1] // 4
-    right = np.matmul(_pair_weights(tb.dist, Oc, Or), G[:, 2:].reshape(n, 8, mo))
-    left = G[:, :2].reshape(n, 8, mo) * shaping[0]
-    return fixed, left, right
+    right = np.matmul(_pair_weights(tb.dist, Oc, Or) * shaping[0], G[:, 2:].reshape(n, 8, mo))
+    return fixed, G[:, :2].reshape(n, 8, mo), right
 
 
 def shaped_entries(left: np.ndarray, right: np.ndarray, rows, cols) -> np.ndarray:
