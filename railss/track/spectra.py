@@ -21,6 +21,7 @@ Named standard spectra, in the same convention: :data:`~railss.track.standard.TR
 
 from __future__ import annotations
 
+import contextlib
 import math
 from numbers import Real
 from typing import TYPE_CHECKING
@@ -163,9 +164,12 @@ def as_speeds(speeds_kmh: object, *, name: str = "speeds_kmh") -> list[float]:
         ``speed`` for a value :func:`check_speed` refuses.
     """
     a = speeds_kmh  # an array of valid speeds: check_speed's values without a call per speed
+    if isinstance(a, list | tuple) and a and set(map(type, a)) <= _PLAIN:  # plain numbers too
+        with contextlib.suppress(OverflowError):  # an int beyond a float: check_speed names it
+            a = np.array(a, dtype=float)
     fast = isinstance(a, np.ndarray) and a.ndim == 1 and a.size and a.dtype.kind in "fiu"
     if fast and np.all((a >= MIN_SPEED_KMH) & (a <= MAX_SPEED_KMH)):  # NaN: checked below
-        return a.astype(float).tolist()
+        return a.astype(float, copy=False).tolist()
     if isinstance(speeds_kmh, str | bytes):  # a text is not a list of characters
         return [check_speed(speeds_kmh)]
     if not isinstance(speeds_kmh, list | tuple):  # a list is no number (and its repr is slow)
@@ -181,13 +185,6 @@ def as_speeds(speeds_kmh: object, *, name: str = "speeds_kmh") -> list[float]:
         raise InputError(name, speeds_kmh, "must be a speed in km/h or a list of them") from None
     if not items:
         raise InputError(name, speeds_kmh, "must hold at least one speed")
-    if set(map(type, items)) <= _PLAIN:  # plain numbers: one array check, not one per speed
-        try:
-            b = np.array(items, dtype=float)
-        except OverflowError:  # an int beyond a float: check_speed names it
-            b = None
-        if b is not None and np.all((b >= MIN_SPEED_KMH) & (b <= MAX_SPEED_KMH)):
-            return b.tolist()
     return [check_speed(v) for v in items]
 
 
