@@ -92,6 +92,11 @@ def dynamic_controller(n: int, seed: int = 1) -> ct.StateSpace:
     return ct.ss(A, B, C, D, inputs=ins, outputs=["F_sec1", "F_sec2", "F_x13p2"])
 
 
+def point_shapes(v, model: str) -> np.ndarray:
+    """The carbody shapes at the three reference points (``PreparedModel.shapes``)."""
+    return prepare(v, model).shapes(np.array([p[1] for p in carbody_points(v)]))
+
+
 def controllers() -> dict[str, ct.StateSpace]:
     skyhook = ct.ss(
         [], [], [], -2e4 * np.eye(2), inputs=["v_pivot1", "v_pivot2"], outputs=["F_sec1", "F_sec2"]
@@ -132,7 +137,7 @@ def route_side_by_side(v, ks, n: int = 1000) -> None:
     print("  model     controller          | covariance: former  whole  points (ratio)"
           " | comfort: former    new (ratio)")  # fmt: skip
     for model in ("flexible", "rigid"):
-        phi = prepare(v, model).shapes(np.array([p[1] for p in carbody_points(v)]))
+        phi = point_shapes(v, model)
         for name, K in ks.items():
             comfort(v, speeds, models=model, controller=K, track=A)
             cl = closed_loop(v, model, K)
@@ -221,7 +226,7 @@ def split(v, ks, n: int = 1000) -> None:
     print("  model     controller           poles (complex, real) outputs | products (lag "
           "factors) tables  shaping | kernel | points  comfort")  # fmt: skip
     for model in ("flexible", "rigid"):
-        phi = prepare(v, model).shapes(np.array([p[1] for p in carbody_points(v)]))
+        phi = point_shapes(v, model)
         for name, K in ks.items():
             cl = closed_loop(v, model, K)
             pt = looppoints._point_tables(cl, phi)

@@ -26,24 +26,18 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # before numpy is imported
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
-from closedloop import controllers, dynamic_controller, side_by_side
+from closedloop import controllers, dynamic_controller, point_shapes, side_by_side
 
 from railss.active import looppoints
 from railss.active.closedloop import closed_loop
 from railss.covariance import batched
 from railss.covariance.spectral import spectral_model
-from railss.model.eom import carbody_points
-from railss.model.prepared import prepare
 from railss.ride.comfort_index import comfort
 from railss.vehicle.modaldata import BeamCarbody
 from railss.vehicle.params import Vehicle
 
 N = 1000
 SPEEDS = np.linspace(1, 500, N)
-
-
-def _points(v, model):
-    return prepare(v, model).shapes(np.array([p[1] for p in carbody_points(v)]))
 
 
 def passive_cases() -> dict:
@@ -53,7 +47,7 @@ def passive_cases() -> dict:
         v = Vehicle(carbody=BeamCarbody(n_bending=nb))
         model = "flexible" if nb else "rigid"
         comfort(v, SPEEDS, models=model)  # prepared once
-        kt, _ = batched._point_tables(spectral_model(v, model, "en12299"), _points(v, model))
+        kt, _ = batched._point_tables(spectral_model(v, model, "en12299"), point_shapes(v, model))
         label = "rigid, Table 1" if not nb else f"flexible, {nb:2d} bending modes"
         cases[label] = (kt, lambda v=v, m=model: comfort(v, SPEEDS, models=m))
     return cases
@@ -68,7 +62,7 @@ def loop_cases() -> dict:
     for name, K in ks.items():
         comfort(v, SPEEDS, models="flexible", controller=K)
         cl = closed_loop(v, "flexible", K)
-        kt = looppoints._point_tables(cl, _points(v, "flexible")).kernel
+        kt = looppoints._point_tables(cl, point_shapes(v, "flexible")).kernel
         cases[name] = (kt, lambda K=K: comfort(v, SPEEDS, models="flexible", controller=K))
     return cases
 
