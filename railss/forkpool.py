@@ -8,11 +8,12 @@ start in milliseconds with every module already imported and every cache
 already filled (the unit matrices of a geometry, the prepared vehicles), so
 that two workers pay off from a few thousand cases on (docs/studies.rst).
 
-The workers ignore SIGINT (Ctrl-C reaches every process of the terminal's
-group; the parent alone turns it into :class:`KeyboardInterrupt`) and die
-on SIGTERM; when the parent leaves the ``with`` block by an exception (an
-interrupt, an error in a chunk) it terminates them, and on a normal exit it
-waits for them, so no worker process outlives the block.
+The workers ignore SIGINT and SIGHUP (Ctrl-C and a closed terminal reach
+every process of the terminal's group; the parent alone turns them into
+:class:`KeyboardInterrupt`) and die on SIGTERM; when the parent leaves the
+``with`` block by an exception (an interrupt, an error in a chunk) it
+terminates them, and on a normal exit it waits for them, so no worker
+process outlives the block.
 """
 
 from __future__ import annotations
@@ -38,8 +39,9 @@ def fork_available() -> bool:
 
 
 def _worker_signals() -> None:
-    """In a worker: Ctrl-C is the parent's to handle; SIGTERM ends the worker at once."""
+    """In a worker: SIGINT and SIGHUP are the parent's to handle; SIGTERM ends it at once."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 

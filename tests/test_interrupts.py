@@ -1,4 +1,4 @@
-"""Interrupted runs: SIGINT or SIGTERM at any moment leaves the old output or the new one, whole.
+"""Interrupted runs: SIGINT, SIGTERM or SIGHUP at any moment leaves the old output or the new one.
 
 Each case starts a real ``railss`` process over an earlier output, waits until
 the command line is running (its SIGTERM handler shows in /proc/PID/status),
@@ -92,9 +92,8 @@ def _check_status(code: int, out: str, err: str, sig: int) -> bool:
         return False
     # 128 + signal, also when the signal lands in a lazy import (railss.cli.signals defers it)
     assert code == 128 + sig, err
-    assert err.splitlines() == [
-        "railss: terminated" if sig == signal.SIGTERM else "railss: interrupted"
-    ]
+    said = {signal.SIGTERM: "terminated", signal.SIGHUP: "hung up"}.get(sig, "interrupted")
+    assert err.splitlines() == [f"railss: {said}"]
     return True
 
 
@@ -108,6 +107,7 @@ _rng = random.Random(SEED)
 MOMENTS = [
     (signal.SIGTERM, None),
     (signal.SIGINT, None),
+    (signal.SIGHUP, None),
     (signal.SIGTERM, round(_rng.uniform(0.0, 3.0), 2)),
     (signal.SIGINT, round(_rng.uniform(0.0, 3.0), 2)),
 ]
@@ -136,7 +136,7 @@ def test_figures_interrupted(tmp_path, sig, delay):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("sig", "delay"), MOMENTS[:3], ids=IDS[:3])
+@pytest.mark.parametrize(("sig", "delay"), MOMENTS[:4], ids=IDS[:4])
 def test_report_interrupted(tmp_path, sig, delay):
     from railss.report.html import GENERATOR
 
@@ -185,7 +185,7 @@ def sweep_csv(tmp_path_factory):
     return argv, (where / "s.csv").read_text()
 
 
-@pytest.mark.parametrize(("sig", "delay"), MOMENTS[2:], ids=IDS[2:])
+@pytest.mark.parametrize(("sig", "delay"), MOMENTS[3:], ids=IDS[3:])
 def test_sweep_csv_interrupted(tmp_path, sweep_csv, sig, delay):
     argv, reference = sweep_csv
     target = tmp_path / "s.csv"
@@ -216,7 +216,9 @@ def test_a_second_signal_does_not_interrupt_the_clean_up(tmp_path):
     assert not old.exists() or sorted(p.name for p in old.iterdir()) == ["fig5.png"]
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize(
+    "sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=["SIGINT", "SIGTERM", "SIGHUP"]
+)
 def test_signal_after_the_run_changes_nothing(tmp_path, sig):
     # A signal after the command has its status (here 2, a bad speed) but before the interpreter
     # exits: Python's shutdown restores the default actions, which would kill the finished run
@@ -259,10 +261,15 @@ def _alive(pid: int) -> bool:
 @pytest.mark.skipif(
     not Path("/proc/self/task").exists(), reason="needs /proc to see the worker processes"
 )
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT-group"])
+@pytest.mark.parametrize(
+    "sig",
+    [signal.SIGTERM, signal.SIGINT, signal.SIGHUP],
+    ids=["SIGTERM", "SIGINT-group", "SIGHUP-group"],
+)
 def test_sweep_with_forked_workers_interrupted(tmp_path, sig):
     # SIGTERM to railss alone (a job manager), SIGINT to the whole group (Ctrl-C in a
-    # terminal): one stderr line, the old table kept, no temporary file, no worker left
+    # terminal), SIGHUP to the whole group (the terminal closed): one stderr line, the old
+    # table kept, no temporary file, no worker left
     target = tmp_path / "s.csv"
     target.write_text("old table\n")
     argv = ["sweep", "--param", "EI", "--range", "1e9:1e10:40000", "--speed", "250"]
@@ -283,7 +290,7 @@ def test_sweep_with_forked_workers_interrupted(tmp_path, sig):
         time.sleep(0.005)
     workers = _children(proc.pid)
     time.sleep(0.2)  # the workers busy with their chunks
-    if sig == signal.SIGINT:
+    if sig in (signal.SIGINT, signal.SIGHUP):
         os.killpg(proc.pid, sig)
     else:
         proc.send_signal(sig)
@@ -313,7 +320,9 @@ sys.exit(cli.main())
 
 
 @pytest.mark.parametrize("kind", ["TypeError", "OSError"])
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize(
+    "sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=["SIGINT", "SIGTERM", "SIGHUP"]
+)
 def test_interruption_turned_into_another_exception_is_still_an_interruption(sig, kind):
     # seen in test_report_interrupted: a SIGINT landing inside matplotlib's affine_transform
     # came out as TypeError, and the run ended as an internal error (status 1); the

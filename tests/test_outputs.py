@@ -15,6 +15,7 @@ import stat
 import subprocess
 import sys
 from pathlib import Path
+from unittest import mock
 
 import pytest
 
@@ -365,3 +366,79 @@ def test_a_signal_while_the_temporary_is_created_leaves_nothing(tmp_path, monkey
     with pytest.raises(KeyboardInterrupt), context as tmp:
         (tmp if make == "mkstemp" else tmp / "a.txt").write_text("new")
     assert list(tmp_path.iterdir()) == []
+
+
+class _Alarm(Exception):
+    """What a calling script's SIGALRM handler raises (a time limit)."""
+
+
+def test_an_alarm_during_the_directory_swap_takes_effect_once_the_swap_is_done(tmp_path):
+    # found by the property tests: a time limit (SIGALRM and a handler that raises) landing
+    # between moving the old directory aside and removing it left the hidden .old directory;
+    # the swap now holds SIGALRM as it holds SIGINT, SIGTERM and SIGHUP
+    import shutil
+    import signal
+    import threading
+
+    from railss.io import output
+
+    out = tmp_path / "figs"
+    out.mkdir()
+    real = shutil.rmtree
+    sent = []
+
+    def rmtree(path, *args, **kwargs):
+        if str(path).endswith(".old"):  # the old directory, moved aside: the alarm lands here
+            sent.append(path)
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGALRM)
+        return real(path, *args, **kwargs)
+
+    def stop(signum, frame):
+        raise _Alarm
+
+    old = signal.signal(signal.SIGALRM, stop)
+    try:
+        with (
+            pytest.raises(_Alarm),
+            mock.patch.object(output.shutil, "rmtree", rmtree),
+            output.atomic_dir(out, option="--out") as tmp,
+        ):
+            (tmp / "fig5.png").write_text("new")
+    finally:
+        signal.signal(signal.SIGALRM, old)
+    assert sent  # the alarm was sent inside the swap
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figs"]  # no .old, no .tmp left
+    assert (out / "fig5.png").read_text() == "new"  # the swap ran whole
+
+
+def test_a_signal_to_the_process_waits_for_the_rename_whatever_thread_takes_it(tmp_path):
+    # kill(1) sends a signal to the process, and the kernel hands it to any thread that does
+    # not block it (a BLAS or progress-bar thread); Python then runs the handler in the main
+    # thread at once.  Blocking in the main thread alone let the KeyboardInterrupt land inside
+    # the held block (found by hand: 'interrupted inside the block'); now it comes after it.
+    import os
+    import signal
+    import threading
+    import time
+
+    from railss.io.output import _signals_deferred
+
+    seen = []
+    ready = threading.Event()
+
+    def other():
+        ready.wait()
+        os.kill(os.getpid(), signal.SIGINT)  # to the process, not to a thread
+
+    thread = threading.Thread(target=other)
+    thread.start()
+    try:
+        with _signals_deferred():
+            ready.set()
+            time.sleep(0.2)  # the signal arrives meanwhile, taken by the other thread
+            seen.append("block finished")
+        seen.append("no interruption")  # pragma: no cover - the signal is sent again on leaving
+    except KeyboardInterrupt:
+        seen.append("interrupted")
+    thread.join()
+    assert seen == ["block finished", "interrupted"]

@@ -166,10 +166,10 @@ def main(argv: list[str] | None = None) -> int:
     -------
     int
         The exit status: 0 on success, 2 for any input or usage error (one
-        line on stderr, nothing on stdout), 130 after Ctrl-C, 143 after SIGTERM, 1 for an
-        internal error.
+        line on stderr, nothing on stdout), 130 after Ctrl-C, 143 after SIGTERM, 129
+        after SIGHUP, 1 for an internal error.
     """
-    if argv is None:  # the process is the command: SIGTERM cleans up as Ctrl-C does
+    if argv is None:  # the process is the command: SIGTERM and SIGHUP clean up as Ctrl-C does
         signals.install()
     try:
         return _run(argv)

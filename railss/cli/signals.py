@@ -1,11 +1,12 @@
-"""SIGTERM and SIGINT end a ``railss`` run through the same clean-up as Ctrl-C.
+"""SIGTERM, SIGHUP and SIGINT end a ``railss`` run through the same clean-up as Ctrl-C.
 
 Python turns SIGINT into :class:`KeyboardInterrupt`, which unwinds the stack
 so that every ``with`` block of :mod:`railss.io.output` removes its temporary
-file or directory; SIGTERM would kill the process on the spot and leave them.
-:func:`install` makes SIGTERM raise :class:`Terminated`, a
-:class:`KeyboardInterrupt`, so both take the same path and the command line
-ends with one stderr line and status ``128 + signal`` (130 or 143).  A second
+file or directory; SIGTERM, or SIGHUP when the terminal of a run closes, would
+kill the process on the spot and leave them.  :func:`install` makes SIGTERM
+raise :class:`Terminated` and SIGHUP :class:`HungUp`, both
+:class:`KeyboardInterrupt`, so all three take the same path and the command
+line ends with one stderr line and status ``128 + signal`` (130, 143 or 129).  A second
 signal during the clean-up is ignored so that the clean-up runs whole, and
 once the command has its exit status, :func:`settle` ignores any later
 signal: the interpreter's shutdown would otherwise restore the default
@@ -29,7 +30,7 @@ import os
 import signal
 import threading
 
-__all__ = ["Terminated", "exit_status", "install", "raised", "settle"]
+__all__ = ["HungUp", "Terminated", "exit_status", "install", "raised", "settle"]
 
 
 class Terminated(KeyboardInterrupt):
@@ -37,6 +38,15 @@ class Terminated(KeyboardInterrupt):
 
     signum = signal.SIGTERM
 
+
+class HungUp(KeyboardInterrupt):
+    """Raised in the main thread when the process receives SIGHUP (its terminal closed)."""
+
+    signum = signal.SIGHUP
+
+
+_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+"""The signals that end a run through the clean-up."""
 
 _RAISED: list[KeyboardInterrupt] = []  # the interruption once the handler has raised it
 
@@ -61,9 +71,14 @@ def _handler(signum: int, frame) -> None:
         timer.start()
         return
     # the first signal unwinds the stack; later ones must not interrupt its clean-up
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in _SIGNALS:
         signal.signal(sig, _ignore)
-    exc = Terminated("terminated") if signum == signal.SIGTERM else KeyboardInterrupt()
+    if signum == signal.SIGTERM:
+        exc: KeyboardInterrupt = Terminated("terminated")
+    elif signum == signal.SIGHUP:
+        exc = HungUp("hung up")
+    else:
+        exc = KeyboardInterrupt()
     _RAISED.append(exc)
     raise exc
 
@@ -81,7 +96,7 @@ def raised() -> KeyboardInterrupt | None:
 
 
 def install() -> bool:
-    """Route SIGINT and SIGTERM through :class:`KeyboardInterrupt` (main thread only).
+    """Route SIGINT, SIGTERM and SIGHUP through :class:`KeyboardInterrupt` (main thread only).
 
     A signal the parent process ignores (``nohup``, ``&`` in a non-interactive
     shell) stays ignored.
@@ -94,14 +109,14 @@ def install() -> bool:
     if threading.current_thread() is not threading.main_thread():
         return False
     _RAISED.clear()
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in _SIGNALS:
         if signal.getsignal(sig) is not signal.SIG_IGN:
             signal.signal(sig, _handler)
     return True
 
 
 def settle() -> None:
-    """Ignore SIGINT and SIGTERM from now on: the run has ended and its status stands.
+    """Ignore SIGINT, SIGTERM and SIGHUP from now on: the run has ended and its status stands.
 
     Called by the entry point once the command has returned (or failed): a
     signal that arrives during the interpreter's shutdown then leaves the
@@ -109,12 +124,12 @@ def settle() -> None:
     """
     if threading.current_thread() is not threading.main_thread():
         return
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in _SIGNALS:
         signal.signal(sig, signal.SIG_IGN)
 
 
 def exit_status(exc: KeyboardInterrupt) -> int:
-    """The exit status of an interrupted run: 143 after SIGTERM, 130 after SIGINT.
+    """The exit status of an interrupted run: 143 after SIGTERM, 129 after SIGHUP, 130 after SIGINT.
 
     Parameters
     ----------

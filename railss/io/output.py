@@ -21,6 +21,7 @@ import shutil
 import signal
 import stat
 import tempfile
+import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -168,19 +169,54 @@ def check_output_file(path: str | os.PathLike, option: str = "path") -> Path:
     return Path(path)
 
 
+_HELD = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGALRM)
+"""The signals :func:`_signals_deferred` holds."""
+
+
+def _hold(pending: list[int]):
+    """A Python-level handler that only notes the signal, for :func:`_signals_deferred`."""
+
+    def hold(signum, frame) -> None:
+        pending.append(signum)
+
+    return hold
+
+
 @contextlib.contextmanager
 def _signals_deferred() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM until the block ends (a rename and its clean-up run whole)."""
-    held = {signal.SIGINT, signal.SIGTERM}
+    """Hold SIGINT, SIGTERM, SIGHUP and SIGALRM until the block ends: a rename runs whole.
+
+    SIGALRM too: a caller's time limit (``signal.alarm`` and a handler that
+    raises) must not land between moving an old directory aside and removing it.
+    Blocking the signals in this thread is not enough: a signal sent to the
+    process (``kill``) reaches any thread that does not block it (a BLAS or
+    progress-bar thread), and Python then runs its handler in the main thread
+    at once.  In the main thread the block therefore also puts a handler in
+    place that only notes each signal, and on leaving restores the handlers
+    and sends the noted signals again, to this thread, so that they take
+    effect then.
+    """
     try:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+        old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
     except (AttributeError, OSError, ValueError):  # pragma: no cover - not POSIX
         yield
         return
+    pending: list[int] = []
+    handlers = {}
+    main = threading.current_thread() is threading.main_thread()
     try:
+        if main:
+            hold = _hold(pending)
+            for sig in _HELD:
+                if signal.getsignal(sig) not in (signal.SIG_IGN, None):
+                    handlers[sig] = signal.signal(sig, hold)
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+        for sig in dict.fromkeys(pending):  # each once, in the order they came
+            signal.pthread_kill(threading.get_ident(), sig)
 
 
 def _new_mode(bits: int) -> int:
