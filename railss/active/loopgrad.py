@@ -55,6 +55,9 @@ def check_controller_tangents(cl: ClosedLoop, tangents: Mapping) -> dict[str, tu
     InputError
         Named ``controller gradient``, for a tangent of the wrong shapes or not finite.
     """
+    if not isinstance(tangents, Mapping):
+        rule = "must be a mapping of names to four arrays (dA_k, dB_k, dC_k, dD_k)"
+        raise InputError("controller_gradient", tangents, rule)
     Ak, Bk, Ck, Dk = cl.wiring[5]
     out = {}
     for name, parts in tangents.items():

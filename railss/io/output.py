@@ -119,6 +119,14 @@ def _path_problem(text: str, *, directory: bool = False) -> str | None:
     return None
 
 
+def _path_text(path: object, option: str) -> str:
+    """The text of a path given as ``str``, ``bytes`` or :class:`os.PathLike`, else an error."""
+    try:
+        return os.fsdecode(os.fspath(path))
+    except TypeError:
+        raise OutputPathError(option, path, "must be a path (str or os.PathLike)") from None
+
+
 def _file_problem(path: str | os.PathLike) -> tuple[str | None, os.stat_result | None]:
     """The rule a target file breaks (or ``None``) and the target's status if it exists."""
     text = os.fsdecode(os.fspath(path))
@@ -163,9 +171,10 @@ def check_output_file(path: str | os.PathLike, option: str = "path") -> Path:
     Path
         ``path``.
     """
-    problem, _ = _file_problem(path)
+    text = _path_text(path, option)
+    problem, _ = _file_problem(text)
     if problem:
-        raise OutputPathError(option, os.fsdecode(os.fspath(path)), problem)
+        raise OutputPathError(option, text, problem)
     return Path(path)
 
 
@@ -346,9 +355,10 @@ def check_output_dir(out: str | os.PathLike, option: str = "out_dir") -> None:
         When ``out`` is empty or not a directory, or its nearest existing
         ancestor is not a writable directory.
     """
-    problem = _path_problem(os.fsdecode(os.fspath(out)), directory=True)
+    text = _path_text(out, option)
+    problem = _path_problem(text, directory=True)
     if problem:
-        raise OutputPathError(option, os.fsdecode(os.fspath(out)), problem)
+        raise OutputPathError(option, text, problem)
     out = Path(out)
     with output_errors(option, out):
         if out.exists() and not out.is_dir():
@@ -387,7 +397,7 @@ def check_dir_target(
     Path
         The absolute target.
     """
-    text = os.fsdecode(os.fspath(path))
+    text = _path_text(path, option)
     problem = _path_problem(text, directory=True)
     if problem:
         raise OutputPathError(option, text, problem)

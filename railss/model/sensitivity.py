@@ -28,7 +28,7 @@ matrices and the positions of the named points.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
@@ -207,8 +207,12 @@ def check_parameters(names: str | Iterable[str] | None) -> tuple[str, ...]:
         return ()
     if isinstance(names, str):
         names = [n.strip() for n in names.split(",") if n.strip()]
+    elif not isinstance(names, Iterable) or isinstance(names, Mapping | bytes):
+        raise InputError("gradient", names, "must be a parameter name or a list of them")
     out = []
     for name in names:
+        if not isinstance(name, str):
+            raise InputError("gradient", name, "must be the name of a parameter")
         if name in REFUSED:
             raise InputError("gradient", name, REFUSED[name])
         if name not in PARAMETERS and name not in HEIGHTS and parse_equipment_name(name) is None:

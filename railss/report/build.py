@@ -48,7 +48,7 @@ from ..ride.frequency import (
     weighting_response,
 )
 from ..track.excitation import track_A
-from ..track.spectra import check_speed
+from ..track.spectra import as_speeds
 from ..track.standard import track_spectrum as resolve_track
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
@@ -147,13 +147,17 @@ class ReportData:
         return {v: f"{i}_{v:g}kmh" for i, v in enumerate(self.speeds_kmh, 1)}
 
 
+MIN_DPI, MAX_DPI = 30, 600
+"""The resolutions of the report's figures, dots per inch (below 30 the text cannot be drawn)."""
+
+
 def _speeds(speeds_kmh, name: str = "speeds_kmh", limit: int = MAX_SPEEDS) -> tuple[float, ...]:
-    values = [speeds_kmh] if isinstance(speeds_kmh, int | float) else list(speeds_kmh)
+    values = as_speeds(speeds_kmh, name=name)
     if not values:
         raise InputError(name, speeds_kmh, "must hold at least one speed")
     if len(values) > limit:  # before any work: the cost grows with the count
         raise InputError(name, f"{len(values)} speeds", f"at most {limit} in one report")
-    return tuple(dict.fromkeys(check_speed(v) for v in values))
+    return tuple(dict.fromkeys(values))
 
 
 def compute_report(
@@ -294,7 +298,8 @@ def write_report(
         Speeds of the N_MV and model-error curves (default 10 to 300 km/h in
         steps of 5, plus `speeds_kmh`).
     dpi : int
-        Resolution of the figures.
+        Resolution of the figures, dots per inch, a whole number from
+        :data:`MIN_DPI` to :data:`MAX_DPI`.
     controller : control.StateSpace, optional
         A controller in the loop (as for :func:`railss.ride.comfort_index.comfort`)
         of the summary, the N_MV tables, curves, indices and profiles; the
@@ -323,6 +328,9 @@ def write_report(
         ver = version("railss")
     except PackageNotFoundError:  # pragma: no cover - running from a source tree
         ver = "unknown"
+    whole = isinstance(dpi, int | np.integer) and not isinstance(dpi, bool)
+    if not whole or not MIN_DPI <= dpi <= MAX_DPI:
+        raise InputError("dpi", dpi, f"must be a whole number from {MIN_DPI} to {MAX_DPI}")
     where = {"option": "--out", "replaceable": _is_report, "kind": "a railss report"}
     out = check_dir_target(out_dir, **where)
     # the working directory first: an unwritable location fails before any work

@@ -113,7 +113,7 @@ def n_mv(variance):
 
 
 def _check_method(method: str) -> str:
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise InputError("method", method, f"must be one of {', '.join(METHODS)}")
     return method
 

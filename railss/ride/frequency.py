@@ -93,14 +93,22 @@ def default_frequencies(f_min: float = 0.1, f_max: float = 100.0, n: int = 3000)
     return np.geomspace(f_min, f_max, n)
 
 
+MAX_FREQUENCY_HZ = 1e6
+"""The highest frequency of a response, Hz (far above the model's modes; (2πf)² stays finite)."""
+
+
 def _frequencies(f_hz) -> np.ndarray:
     if f_hz is None:
         return default_frequencies()
-    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    try:
+        f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    except (TypeError, ValueError, OverflowError):
+        f = np.empty((0, 0))  # refused below
     if f.ndim != 1 or f.size == 0:
         raise InputError("f_hz", f_hz, "must be a non-empty 1-D sequence of frequencies in Hz")
-    if not np.all(np.isfinite(f)) or np.any(f <= 0):
-        raise InputError("f_hz", f_hz, "must hold finite frequencies > 0 Hz")
+    if not np.all(np.isfinite(f)) or np.any(f <= 0) or np.any(f > MAX_FREQUENCY_HZ):
+        rule = f"must hold frequencies from 0 (excluded) to {MAX_FREQUENCY_HZ:g} Hz"
+        raise InputError("f_hz", f_hz, rule)
     if np.any(np.diff(f) <= 0):
         raise InputError("f_hz", f_hz, "must be strictly increasing")
     return f
@@ -224,7 +232,7 @@ def acceleration_response(
     data = filtered_accelerations(vehicle, model, V, 2 * np.pi * f, phi)
     return _frd(
         data.T[:, None, :], f, ["eta"], _outputs(points),
-        f"railss_{model}_{speed_kmh:g}kmh",
+        f"railss_{model}_{V * 3.6:g}kmh".replace(".", "p"),  # no '.' in a system name
     )  # fmt: skip
 
 

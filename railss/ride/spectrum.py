@@ -43,6 +43,13 @@ __all__ = [
 
 _F_TOP_HZ = 2000.0  # above: one mapped tail panel
 _F_DELAY_HZ = 150.0  # below: panels no wider than half a period of the slowest delay factor
+_MAX_DELAY_PANELS = 100_000
+"""The most panels the axle delays may ask for: 2 F span, span = 2 (a_c + a_b) / V.
+
+Their number grows as 1/V (23 000 at 1 km/h for Table 1, 23 million at 1 m/h, with
+work arrays of 55 GiB), so the spectrum takes speeds from 300 (a_c + a_b) / 100 000
+m/s on: 0.23 km/h for Table 1.
+"""
 _GL = np.polynomial.legendre.leggauss(8)
 
 
@@ -118,6 +125,13 @@ def _edges(vehicle: Vehicle, model: str, standard: str, V: float, extra_hz) -> n
     offsets = np.array([-8, -4, -2, -1, -0.5, 0, 0.5, 1, 2, 4, 8])
     pts.append((wn[:, None] + width[:, None] * offsets[None, :]).ravel())
     span = 2 * (vehicle.a_c + vehicle.a_b) / V
+    if 2 * _F_DELAY_HZ * span > _MAX_DELAY_PANELS:
+        lowest = 2 * _F_DELAY_HZ * 2 * (vehicle.a_c + vehicle.a_b) / _MAX_DELAY_PANELS * 3.6
+        rule = (
+            f"must be at least {lowest:.3g} km/h for the spectrum of this vehicle "
+            f"(slower, its axle delays need more than {_MAX_DELAY_PANELS} panels)"
+        )
+        raise InputError("speed", V * 3.6, rule)
     pts.append(np.arange(0.0, 2 * np.pi * _F_DELAY_HZ, np.pi / span))
     edges = np.concatenate(pts)
     edges = edges[(edges >= 0) & (edges <= w_top)]

@@ -45,12 +45,14 @@ Vibration dose value
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InputError
+from ..realvalue import as_real
 
 __all__ = [
     "GBT5599_BAND",
@@ -125,7 +127,7 @@ def _check_duration(duration: object) -> float:
     ok = isinstance(duration, int | float | np.integer | np.floating) and not isinstance(
         duration, bool
     )
-    if not ok or not (np.isfinite(duration) and 0 < duration <= DURATION_MAX):
+    if not ok or not (math.isfinite(as_real(duration)) and 0 < duration <= DURATION_MAX):
         raise InputError(
             "duration", duration, f"must be a number of seconds, 0 < T <= {DURATION_MAX:g}"
         )
@@ -257,7 +259,12 @@ def check_indices(names: str | Iterable[str]) -> tuple[str, ...]:
     InputError
         If a name is unknown or none is given.
     """
-    items = names.split(",") if isinstance(names, str) else list(names)
+    if isinstance(names, str):
+        items = names.split(",")
+    elif isinstance(names, Iterable) and not isinstance(names, Mapping | bytes):
+        items = list(names)
+    else:
+        raise InputError("index", names, f"must be one of {', '.join(INDICES)} or a list of them")
     out = tuple(dict.fromkeys(check_index(n) for n in items))
     if not out:
         raise InputError("index", names, "must name at least one index")

@@ -94,7 +94,7 @@ def track_constant(track: str | float = "poor") -> float:
     if not _is_real_number(track):
         rule = f"must be one of {', '.join(TRACK_QUALITY)} or a number A > 0"
         raise InputError("track", track, rule)
-    A = float(track)
+    A = as_real(track)  # inf for an int too large for a float
     if not MIN_TRACK_A <= A <= 1.0:  # NaN and inf fail too; the poor track has 1.08e-6
         rule = f"must be a finite number from {MIN_TRACK_A:g} to 1 (rad·m)"
         raise InputError("track_A", track, rule)

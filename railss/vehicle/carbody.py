@@ -13,12 +13,14 @@ spline of the shape when they are not.
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
 
 from ..errors import InputError
 from ..io.output import write_atomic
+from ..realvalue import as_real
 from .beam import beam_modes
 from .modaldata import BeamCarbody, ModalCarbody
 from .params import Vehicle
@@ -247,6 +249,10 @@ def _toml_list(values) -> str:
     return "[\n    " + ",\n    ".join(lines) + ",\n]"
 
 
+MAX_POINTS = 100_000
+"""The largest grid of :func:`write_modal_file` (a file of a few MB per mode)."""
+
+
 def write_modal_file(
     vehicle: Vehicle, path: str | os.PathLike, n_bending: int | None = None, *, points: int = 201
 ) -> None:
@@ -270,20 +276,22 @@ def write_modal_file(
     n_bending : int, optional
         Number of bending modes; the carbody's own number by default.
     points : int
-        Grid size, at least 4.
+        Grid size, 4 to :data:`MAX_POINTS`.
 
     Raises
     ------
     InputError
-        The vehicle's carbody is modal data already, or ``points`` < 4.
+        The vehicle's carbody is modal data already, or ``points`` is out of range.
     """
+    if not isinstance(vehicle, Vehicle):
+        raise InputError("vehicle", vehicle, "must be a railss.Vehicle")
     if not isinstance(vehicle.carbody, BeamCarbody):
         raise InputError(
             "vehicle", "modal carbody", "must have the beam carbody to write its modes"
         )
     n = vehicle.carbody.count(n_bending)
-    if isinstance(points, bool) or not isinstance(points, int) or points < 4:
-        raise InputError("points", points, "must be a whole number >= 4")
+    if isinstance(points, bool) or not isinstance(points, int) or not 4 <= points <= MAX_POINTS:
+        raise InputError("points", points, f"must be a whole number from 4 to {MAX_POINTS}")
     L = vehicle.L
     x = np.linspace(0.0, L, points)
     for xp in (L / 2 - vehicle.a_c, L / 2, L / 2 + vehicle.a_c):
@@ -342,13 +350,13 @@ def carbody_points(vehicle: Vehicle, at=None, x=None) -> list[tuple[str, float]]
     if at is not None and not isinstance(at, str | list | tuple):
         raise InputError("at", at, "must be a point name or a list of them")
     for name in [] if at is None else ([at] if isinstance(at, str) else at):
-        if name not in named:
+        if not isinstance(name, str) or name not in named:
             raise InputError("point", name, f"must be one of {', '.join(POINT_NAMES)}")
         out.append((name, round(named[name], 12)))  # 3.7, not 3.6999999999999993
     for value in [] if x is None else np.atleast_1d(x).tolist():
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise InputError("x", value, "must be a number of metres")
-        if not (np.isfinite(value) and 0 <= value <= vehicle.L):
+        if not (math.isfinite(as_real(value)) and 0 <= value <= vehicle.L):
             raise InputError("x", value, f"must satisfy 0 <= x <= L = {vehicle.L:g} m")
         value = float(value) + 0.0  # no -0.0
         out.append((f"x={value:g}", value))

@@ -25,7 +25,7 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
-from ..errors import ParameterError
+from ..errors import InputError, ParameterError
 from ..realvalue import finite_real
 
 __all__ = [
@@ -334,6 +334,12 @@ def equipment_parameters(vehicle) -> dict[str, float]:
     }
 
 
+def _check_vehicle(vehicle: object) -> None:
+    """A vehicle by what this module reads of it (:mod:`railss.vehicle.params` imports this one)."""
+    if not all(hasattr(vehicle, a) for a in ("m_c", "m_b", "L", "a_c", "equipment", "to_dict")):
+        raise InputError("vehicle", vehicle, "must be a railss.Vehicle")
+
+
 def parameter_value(vehicle, name: str) -> float:
     """The value of any continuous parameter of a vehicle, by name.
 
@@ -357,7 +363,10 @@ def parameter_value(vehicle, name: str) -> float:
     ParameterError
         For an unknown name or an item the vehicle does not have.
     """
-    if isinstance(name, str) and (name in vehicle.to_dict() or name in ("zeta_c", "zeta_b")):
+    _check_vehicle(vehicle)
+    if not isinstance(name, str):
+        raise ParameterError("name", name, "must be the name of a parameter (a str)")
+    if name in vehicle.to_dict() or name in ("zeta_c", "zeta_b"):
         return float(getattr(vehicle, name))
     index, field = _item(vehicle.equipment, name, name)
     return getattr(vehicle.equipment[index], field)
@@ -385,6 +394,10 @@ def static_axle_loads(vehicle, g: float = G) -> tuple[float, float, float, float
     tuple of float
         Axles 1 to 4 (1 leads: the front axle of bogie 1).
     """
+    _check_vehicle(vehicle)
+    g = finite_real("g", g, error=InputError)
+    if not 0 < g <= 1e3:
+        raise InputError("g", g, "must be an acceleration from 0 (excluded) to 1000 m/s²")
     front = rear = vehicle.m_c * g / 2
     for item in vehicle.equipment:
         share = 0.5 + (vehicle.L / 2 - item.x) / (2 * vehicle.a_c)

@@ -26,6 +26,8 @@ The file format is documented in ``docs/own_vehicle.rst``::
 
 from __future__ import annotations
 
+import math
+import numbers
 import os
 import tomllib
 from dataclasses import dataclass, field
@@ -86,8 +88,10 @@ def check_bending(
     InputError
         ``must be a whole number from 0 to <limit>, the modes of <owner>``.
     """
-    ok = not isinstance(n_bending, bool) and isinstance(n_bending, int | float)
-    if not ok or n_bending != int(n_bending) or not 0 <= n_bending <= limit:
+    ok = not isinstance(n_bending, bool) and isinstance(n_bending, numbers.Real)
+    if not ok or not math.isfinite(n_bending) or n_bending != int(n_bending):
+        ok = False
+    if not ok or not 0 <= n_bending <= limit:
         rule = f"must be a whole number from 0 to {limit}, the modes of {owner}"
         raise InputError(name, n_bending, rule)
     return int(n_bending)

@@ -1,0 +1,130 @@
+"""Bad arguments of the public functions: an :class:`InputError` that names the argument.
+
+Each case was a traceback of another type (TypeError, AttributeError, OverflowError, a bare
+ValueError from numpy or python-control), a NaN result or a memory error before; the
+expected names and rule fragments are those of the checks the calls now make.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import railss
+from railss.active.controllers import skyhook
+from railss.errors import InputError
+
+V = railss.Vehicle()
+K = skyhook(2e4)
+HUGE = 10**400  # an int no float holds
+
+
+def _refused(call, name: str, rule: str) -> InputError:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError) as info:
+            call()
+    assert info.value.name == name, str(info.value)
+    assert rule in info.value.rule, str(info.value)
+    return info.value
+
+
+CASES = {
+    "static_axle_loads g=nan": (lambda: railss.static_axle_loads(V, g=math.nan), "g", "finite"),
+    "static_axle_loads g=None": (lambda: railss.static_axle_loads(V, g=None), "g", "real"),
+    "static_axle_loads g=-1": (lambda: railss.static_axle_loads(V, g=-1.0), "g", "from 0"),
+    "static_axle_loads vehicle": (lambda: railss.static_axle_loads(None), "vehicle", "Vehicle"),
+    "parameter_value name": (lambda: railss.parameter_value(V, 0), "name", "name of a parameter"),
+    "parameter_value vehicle": (lambda: railss.parameter_value(0, "m_c"), "vehicle", "Vehicle"),
+    "acceleration_response f_hz": (
+        lambda: railss.acceleration_response(f_hz=[1e308]),
+        "f_hz",
+        "to 1e+06 Hz",
+    ),
+    "acceleration_response f_hz huge": (
+        lambda: railss.acceleration_response(f_hz=[1.0, HUGE]),
+        "f_hz",
+        "frequencies",
+    ),
+    "comfort index=0": (lambda: railss.comfort(index=0), "index", "or a list of them"),
+    "comfort_profile index=0": (lambda: railss.comfort_profile(index=0), "index", "list"),
+    "comfort gradient=1.0": (lambda: railss.comfort(gradient=1.0), "gradient", "list of them"),
+    "comfort gradient=[1]": (lambda: railss.comfort(gradient=[1]), "gradient", "name of a"),
+    "comfort controller_gradient=1": (
+        lambda: railss.comfort(controller=K, controller_gradient=1),
+        "controller_gradient",
+        "mapping",
+    ),
+    "comfort at nested": (lambda: railss.comfort(at=[["front"]]), "point", "front, centre"),
+    "comfort method array": (lambda: railss.comfort(method=np.array([])), "method", "one of"),
+    "comfort track huge": (lambda: railss.comfort(track=HUGE), "track_A", "from 1e-300 to 1"),
+    "comfort x huge": (lambda: railss.comfort(x=HUGE), "x", "0 <= x <= L"),
+    "comfort duration huge": (lambda: railss.comfort(duration=HUGE), "duration", "seconds"),
+    "modal_analysis n_bending=nan": (
+        lambda: railss.modal_analysis(n_bending=math.nan),
+        "n_bending",
+        "whole number",
+    ),
+    "modal_analysis n_bending=inf": (
+        lambda: railss.modal_analysis(n_bending=math.inf),
+        "n_bending",
+        "whole number",
+    ),
+    "plant n_bending=nan": (lambda: railss.plant(n_bending=math.nan), "n_bending", "whole"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_a_bad_argument_is_an_input_error_naming_it(case):
+    call, name, rule = CASES[case]
+    _refused(call, name, rule)
+
+
+def test_numpy_integer_bending_counts_are_whole_numbers():
+    # np.int64(2) was refused as "not a whole number"; it is the paper's two bending modes
+    got = railss.modal_analysis(n_bending=np.int64(2)).frequencies_hz
+    assert np.array_equal(got, railss.modal_analysis().frequencies_hz)
+
+
+def test_write_modal_file_checks_its_vehicle_grid_and_path(tmp_path):
+    target = tmp_path / "beam.toml"
+    _refused(lambda: railss.write_modal_file(0, target), "vehicle", "Vehicle")
+    _refused(lambda: railss.write_modal_file(V, target, points=HUGE), "points", "4 to 100000")
+    _refused(lambda: railss.write_modal_file(V, None), "path", "must be a path")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_write_report_checks_dpi_and_speeds_before_any_work(tmp_path):
+    out = tmp_path / "rep"
+    for dpi in (0, -1, 1, 2.5, True, "", 1e308):
+        _refused(lambda d=dpi: railss.write_report(out, dpi=d, progress=False), "dpi", "30 to 600")
+    _refused(lambda: railss.write_report(out, speeds_kmh=None, progress=False), "speeds_kmh", "")
+    _refused(lambda: railss.write_report(None, progress=False), "--out", "must be a path")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_spectrum_refuses_a_speed_whose_axle_delays_need_too_many_panels(tmp_path):
+    # at 0.001 km/h the delay panels asked for work arrays of 55 GiB (a MemoryError after 16 s);
+    # the bound 300 (a_c + a_b) / 100 000 m/s is 0.233 km/h for Table 1 (_MAX_DELAY_PANELS)
+    from railss.ride.spectrum import comfort_spectrum
+
+    lowest = 2 * 150.0 * 2 * (V.a_c + V.a_b) / 100_000 * 3.6
+    assert lowest == pytest.approx(0.2329, abs=1e-4)
+    err = _refused(lambda: comfort_spectrum(V, 0.001), "speed", "at least 0.233 km/h")
+    assert err.value == pytest.approx(0.001)
+    out = tmp_path / "rep"
+    _refused(lambda: railss.write_report(out, speeds_kmh=[0.001], progress=False), "speed", "")
+    assert list(tmp_path.iterdir()) == []  # nothing left of the report begun
+    spec = comfort_spectrum(V, 0.25)  # just above: computed, finite
+    assert np.all(np.isfinite(spec.variance))
+    assert np.all(spec.variance > 0)
+
+
+def test_acceleration_response_at_the_lowest_speed_has_a_valid_system_name():
+    # python-control refused the name 'railss_flexible_0.001kmh' ('.' not allowed)
+    frd = railss.acceleration_response(speed_kmh=0.001, f_hz=[1.0, 2.0])
+    assert frd.name == "railss_flexible_0p001kmh"
+    assert railss.acceleration_response(f_hz=[1.0]).name == "railss_flexible_250kmh"
