@@ -60,6 +60,12 @@ CASES = {
     ),
     "comfort at nested": (lambda: railss.comfort(at=[["front"]]), "point", "front, centre"),
     "comfort method array": (lambda: railss.comfort(method=np.array([])), "method", "one of"),
+    "comfort suspension array": (
+        lambda: railss.comfort(suspension=np.array([])),
+        "suspension",
+        "True or False",
+    ),
+    "comfort profile=1": (lambda: railss.comfort(profile=1), "profile", "True or False"),
     "comfort track huge": (lambda: railss.comfort(track=HUGE), "track_A", "from 1e-300 to 1"),
     "comfort x huge": (lambda: railss.comfort(x=HUGE), "x", "0 <= x <= L"),
     "comfort duration huge": (lambda: railss.comfort(duration=HUGE), "duration", "seconds"),

@@ -334,6 +334,9 @@ def comfort(
     vehicle = as_vehicle(vehicle)
     models = resolve_models(models)
     speeds = as_speeds(250.0 if speeds_kmh is None else speeds_kmh)
+    for name, flag in (("suspension", suspension), ("profile", profile)):
+        if not isinstance(flag, bool | np.bool_):
+            raise InputError(name, flag, "must be True or False")
     points = carbody_points(vehicle, at, x)
     spec = track_spectrum(track)
     A = track_A(spec)  # NaN for a spectrum of another form
