@@ -80,6 +80,11 @@ CASES = {
         "whole number",
     ),
     "plant n_bending=nan": (lambda: railss.plant(n_bending=math.nan), "n_bending", "whole"),
+    "modal_analysis n_bending huge": (
+        lambda: railss.modal_analysis(n_bending=HUGE),
+        "n_bending",
+        "whole number",
+    ),
 }
 
 

@@ -20,7 +20,7 @@ import railss
 # modules are listed in the order they may import each other
 STAGES = [
     ("errors", "realvalue", "progress", "forkpool", "engine"),
-    ("io.inputfile", "io.output", "io.figure"),
+    ("io.inputfile", "io.held", "io.output", "io.figure"),
     ("vehicle.beam", "vehicle.modalcheck", "vehicle.modaldata", "vehicle.equipment"),
     ("vehicle.params", "vehicle.argument", "vehicle.paramfile"),
     ("vehicle.carbody",),

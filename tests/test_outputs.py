@@ -421,7 +421,7 @@ def test_a_signal_to_the_process_waits_for_the_rename_whatever_thread_takes_it(t
     import threading
     import time
 
-    from railss.io.output import _signals_deferred
+    from railss.io.held import signals_held
 
     seen = []
     ready = threading.Event()
@@ -433,7 +433,7 @@ def test_a_signal_to_the_process_waits_for_the_rename_whatever_thread_takes_it(t
     thread = threading.Thread(target=other)
     thread.start()
     try:
-        with _signals_deferred():
+        with signals_held():
             ready.set()
             time.sleep(0.2)  # the signal arrives meanwhile, taken by the other thread
             seen.append("block finished")

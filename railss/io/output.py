@@ -18,14 +18,13 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
-import signal
 import stat
 import tempfile
-import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from ..errors import InputError
+from .held import signals_held
 
 
 def json_text(payload: object) -> str:
@@ -178,56 +177,6 @@ def check_output_file(path: str | os.PathLike, option: str = "path") -> Path:
     return Path(path)
 
 
-_HELD = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGALRM)
-"""The signals :func:`_signals_deferred` holds."""
-
-
-def _hold(pending: list[int]):
-    """A Python-level handler that only notes the signal, for :func:`_signals_deferred`."""
-
-    def hold(signum, frame) -> None:
-        pending.append(signum)
-
-    return hold
-
-
-@contextlib.contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """Hold SIGINT, SIGTERM, SIGHUP and SIGALRM until the block ends: a rename runs whole.
-
-    SIGALRM too: a caller's time limit (``signal.alarm`` and a handler that
-    raises) must not land between moving an old directory aside and removing it.
-    Blocking the signals in this thread is not enough: a signal sent to the
-    process (``kill``) reaches any thread that does not block it (a BLAS or
-    progress-bar thread), and Python then runs its handler in the main thread
-    at once.  In the main thread the block therefore also puts a handler in
-    place that only notes each signal, and on leaving restores the handlers
-    and sends the noted signals again, to this thread, so that they take
-    effect then.
-    """
-    try:
-        old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
-    except (AttributeError, OSError, ValueError):  # pragma: no cover - not POSIX
-        yield
-        return
-    pending: list[int] = []
-    handlers = {}
-    main = threading.current_thread() is threading.main_thread()
-    try:
-        if main:
-            hold = _hold(pending)
-            for sig in _HELD:
-                if signal.getsignal(sig) not in (signal.SIG_IGN, None):
-                    handlers[sig] = signal.signal(sig, hold)
-        yield
-    finally:
-        for sig, handler in handlers.items():
-            signal.signal(sig, handler)
-        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
-        for sig in dict.fromkeys(pending):  # each once, in the order they came
-            signal.pthread_kill(threading.get_ident(), sig)
-
-
 def _new_mode(bits: int) -> int:
     """The permissions of an ordinary new file (0o666) or directory (0o777): the umask applied."""
     umask = os.umask(0)
@@ -263,17 +212,17 @@ def atomic_path(path: str | os.PathLike, *, option: str = "path") -> Iterator[Pa
     prefix = f".{path.name[:_PREFIX_CHARS]}."
     tmp = None
     try:
-        with _signals_deferred():  # the file exists only once its name is known here
+        with signals_held():  # the file exists only once its name is known here
             fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=".tmp")
             os.close(fd)
         os.chmod(tmp, stat.S_IMODE(st.st_mode) if st is not None else _new_mode(0o666))
         yield Path(tmp)
-        with _signals_deferred():
+        with signals_held():
             check_output_file(path, option)  # it may have changed meanwhile
             os.replace(tmp, path)
     except BaseException:
         if tmp is not None:
-            with _signals_deferred(), contextlib.suppress(OSError):
+            with signals_held(), contextlib.suppress(OSError):
                 os.unlink(tmp)
         raise
 
@@ -468,17 +417,17 @@ def atomic_dir(
     # the working directory first: an unwritable location fails before any work
     tmp = None
     try:
-        with output_errors(option, out), _signals_deferred():  # its name is known once it exists
+        with output_errors(option, out), signals_held():  # its name is known once it exists
             prefix = f".{out.name[:_PREFIX_CHARS]}."
             tmp = Path(tempfile.mkdtemp(prefix=prefix, suffix=".tmp", dir=out.parent))
         yield tmp
-        with output_errors(option, out), _signals_deferred():
+        with output_errors(option, out), signals_held():
             os.chmod(tmp, _new_mode(0o777))
             _check_replaceable(out, option, replaceable, kind)
             _swap_dir(tmp, out)
     except BaseException:
         if tmp is not None:
-            with _signals_deferred():
+            with signals_held():
                 shutil.rmtree(tmp, ignore_errors=True)
         raise
 

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 from ..errors import InputError
 from ..io.inputfile import read_input
-from ..realvalue import finite_real
+from ..realvalue import as_real, finite_real
 from .modalcheck import check_modal_vehicle, check_mode_ranges
 
 __all__ = [
@@ -89,7 +89,7 @@ def check_bending(
         ``must be a whole number from 0 to <limit>, the modes of <owner>``.
     """
     ok = not isinstance(n_bending, bool) and isinstance(n_bending, numbers.Real)
-    if not ok or not math.isfinite(n_bending) or n_bending != int(n_bending):
+    if not ok or not math.isfinite(as_real(n_bending)) or n_bending != int(n_bending):
         ok = False
     if not ok or not 0 <= n_bending <= limit:
         rule = f"must be a whole number from 0 to {limit}, the modes of {owner}"
