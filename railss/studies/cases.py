@@ -18,9 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..realvalue import finite_real
 from ..track.excitation import track_A
-from ..track.spectra import check_speed, track_constant
-from ..vehicle.equipment import parse_equipment_name
+from ..track.spectra import as_speeds, check_speed, track_constant
+from ..vehicle.equipment import parameter_value, parse_equipment_name
 from ..vehicle.modaldata import ModalCarbody
 from ..vehicle.params import KNOB_PAIRS, KNOBS, PARAMETER_NAMES, Vehicle, parameter_range
 
@@ -30,8 +31,11 @@ __all__ = [
     "Case",
     "CaseFailure",
     "CaseTable",
+    "axis_items",
+    "check_equipment_axes",
     "grid_axes",
     "make_cases",
+    "normalise_axes",
     "real_number",
 ]
 
@@ -46,14 +50,15 @@ ALIASES = {"speed": "speed_kmh", "A": "track_A"}
 
 
 def real_number(name: str, value: object) -> float:
-    """A finite float from a real number (int, float or numpy scalar; not a bool).
+    """A finite float from a real number (any real scalar :func:`~railss.realvalue.as_real` takes).
 
     Parameters
     ----------
     name : str
         The name the error gives the value.
     value : object
-        The value to check.
+        The value to check: an ``int``, ``float``, :class:`~fractions.Fraction`,
+        :class:`~decimal.Decimal` or numpy real scalar (not a bool).
 
     Returns
     -------
@@ -63,13 +68,65 @@ def real_number(name: str, value: object) -> float:
     Raises
     ------
     InputError
-        For anything but a finite real number.
+        For anything but a finite real number (an ``int`` too large for a
+        float is not finite).
     """
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise InputError(name, value, "must be a real number")
-    if not math.isfinite(value):
-        raise InputError(name, value, "must be finite")
-    return float(value)
+    return finite_real(name, value, error=InputError)
+
+
+_AXES_RULE = "must be a mapping of names to values or a sequence of (name, values) pairs"
+
+
+def axis_items(axes: object) -> list:
+    """The items of an ``axes`` argument, unchecked: ``[(name, values), ...]``.
+
+    Parameters
+    ----------
+    axes : mapping, iterable of (name, values) or None
+        As for :func:`make_cases`.
+
+    Returns
+    -------
+    list
+        The mapping's items, or the iterable's elements (``[]`` for ``None``).
+
+    Raises
+    ------
+    InputError
+        Named ``axes`` for a string or anything that is neither a mapping
+        nor an iterable.
+    """
+    if axes is None:
+        return []
+    if isinstance(axes, Mapping):
+        return list(axes.items())
+    if isinstance(axes, str | bytes) or not isinstance(axes, Iterable):
+        raise InputError("axes", axes, _AXES_RULE)
+    return list(axes)
+
+
+def check_equipment_axes(vehicle: Vehicle, names: Iterable[str]) -> None:
+    """Refuse a swept equipment item (``eq<i>_...``) that the base vehicle lacks.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The base vehicle.
+    names : iterable of str
+        The swept names.
+
+    Raises
+    ------
+    InputError
+        Named ``param``, with the rule of
+        :func:`railss.vehicle.equipment.parameter_value`.
+    """
+    for name in names:
+        if name.startswith("eq"):
+            try:
+                parameter_value(vehicle, name)
+            except InputError as exc:
+                raise InputError("param", name, exc.rule) from None
 
 
 @dataclass(frozen=True)
@@ -125,20 +182,43 @@ class CaseFailure:
     error: str
 
 
-def _normalise_axes(axes) -> list[tuple[str, tuple[float, ...]]]:
-    if axes is None:
-        return []
-    items = list(axes.items()) if isinstance(axes, Mapping) else list(axes)
+def normalise_axes(axes, extra: tuple[str, ...] = ()) -> list[tuple[str, tuple[float, ...]]]:
+    """The axes of a grid, checked: ``[(name, values), ...]`` with float values.
+
+    Parameters
+    ----------
+    axes : mapping, iterable of (name, values) or None
+        As for :func:`make_cases`.
+    extra : tuple of str
+        Names accepted besides :data:`SWEEPABLE` and the equipment items
+        (``load`` in :func:`railss.studies.robust.robust_sweep`).
+
+    Returns
+    -------
+    list of (str, tuple of float)
+        Each axis under its full name (:data:`ALIASES` resolved), its values
+        finite floats.
+
+    Raises
+    ------
+    InputError
+        For an ``axes`` of the wrong kind, an axis that is not a (name,
+        values) pair, an unknown or repeated name, an empty axis or a value
+        that is not a finite real number, a speed out of range or a
+        non-positive A.
+    """
     out: list[tuple[str, tuple[float, ...]]] = []
     seen = set()
-    for item in items:
+    for item in axis_items(axes):
         try:
             raw_name, raw_values = item
         except (TypeError, ValueError):
             raise InputError("axes", item, "each axis must be a (name, values) pair") from None
+        if not isinstance(raw_name, str):
+            raise InputError("param", raw_name, "must be the name of a parameter (a str)")
         name = ALIASES.get(raw_name, raw_name)
-        if name not in SWEEPABLE and parse_equipment_name(name) is None:
-            known = ", ".join((*SWEEPABLE, "eq<i>_mass|freq|zeta|x"))
+        if name not in (*SWEEPABLE, *extra) and parse_equipment_name(name) is None:
+            known = ", ".join((*SWEEPABLE, *extra, "eq<i>_mass|freq|zeta|x"))
             raise InputError("param", raw_name, f"cannot be swept; known: {known}")
         if name in seen:
             raise InputError("param", raw_name, "is swept twice")
@@ -147,7 +227,8 @@ def _normalise_axes(axes) -> list[tuple[str, tuple[float, ...]]]:
             rule = f"cannot be swept with {twin}: both set the same damper (eq. 32); sweep one"
             raise InputError("param", raw_name, rule)
         seen.add(name)
-        if isinstance(raw_values, str | bytes) or not isinstance(raw_values, Iterable):
+        single = isinstance(raw_values, np.ndarray) and raw_values.ndim == 0
+        if single or isinstance(raw_values, str | bytes) or not isinstance(raw_values, Iterable):
             values = (raw_values,)
         else:
             values = tuple(np.asarray(list(raw_values), dtype=object).ravel().tolist())
@@ -188,7 +269,7 @@ def grid_axes(
     InputError
         As for :func:`make_cases`.
     """
-    full = _normalise_axes(axes)
+    full = normalise_axes(axes)
     names = [n for n, _ in full]
     if "speed_kmh" in names and speeds_kmh is not None:
         raise InputError(
@@ -197,11 +278,7 @@ def grid_axes(
     if "speed_kmh" not in names:
         if speeds_kmh is None:
             speeds_kmh = 250.0
-        speeds = [speeds_kmh] if isinstance(speeds_kmh, int | float) else list(speeds_kmh)
-        if not speeds:
-            raise InputError("speeds_kmh", speeds_kmh, "needs at least one speed")
-        speeds = (check_speed(real_number("speed", v)) for v in speeds)
-        full.append(("speed_kmh", tuple(speeds)))
+        full.append(("speed_kmh", tuple(as_speeds(speeds_kmh))))
     if "track_A" not in names:
         full.append(("track_A", (track_A(track),)))  # NaN for a spectrum of another form
     return tuple(full)
@@ -221,9 +298,11 @@ def make_cases(
         Swept names (see :data:`SWEEPABLE`; ``speed`` and ``A`` are aliases of
         ``speed_kmh`` and ``track_A``) and their values.  The first axis is the
         outermost.
-    speeds_kmh : float or iterable of float, optional
+    speeds_kmh : real scalar or iterable of real scalars, optional
         The speeds when ``speed_kmh`` is not an axis: then the innermost axis
-        (default 250 km/h).  Giving them as well as a ``speed_kmh`` axis is an
+        (default 250 km/h); checked by :func:`railss.track.spectra.as_speeds`,
+        as :func:`railss.comfort` checks them (a scalar of any real type is
+        one speed).  Giving them as well as a ``speed_kmh`` axis is an
         error (the speed would be given twice).
     track : str, float or TrackSpectrum
         The track when ``track_A`` is not an axis (its A of eq. (23) in the
@@ -239,8 +318,10 @@ def make_cases(
     Raises
     ------
     InputError
-        For an unknown or repeated name, an empty or non-numeric axis, a speed
-        out of range or given twice, or a non-positive A.  Vehicle parameters are checked per
+        For an ``axes`` that is neither a mapping nor a sequence of (name,
+        values) pairs, an unknown or repeated name, an empty axis, a value
+        that is not a finite real number, a speed out of range or given
+        twice, or a non-positive A.  Vehicle parameters are checked per
         case, when the case's vehicle is built.
     """
     full = grid_axes(axes, speeds_kmh=speeds_kmh, track=track)

@@ -6,6 +6,7 @@ A chunk's new vehicles are prepared together, batch by batch.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,7 +32,7 @@ from ..vehicle.params import Vehicle
 from .cases import CaseTable, _vehicles, real_number
 from .result import SweepResult
 
-__all__ = ["BATCH", "DEFAULT_PROFILE_POINTS", "Study"]
+__all__ = ["BATCH", "DEFAULT_PROFILE_POINTS", "Study", "resolve_index"]
 
 
 DEFAULT_PROFILE_POINTS = 265
@@ -43,6 +44,32 @@ BATCH = 256
 Chunks are whole batches, so every engine evaluates the same batches and the
 results do not depend on where the chunk boundaries fall.
 """
+
+
+def resolve_index(index: object, duration: object) -> tuple[tuple[str, ...], float | None]:
+    """The checked comfort indices and run length of a sweep.
+
+    Parameters
+    ----------
+    index : str or iterable of str
+        As for :func:`railss.ride.comfort_index.comfort`.
+    duration : float, optional
+        Run length T, s, of the vibration dose value (adds ``vdv``).
+
+    Returns
+    -------
+    names : tuple of str
+    duration : float or None
+
+    Raises
+    ------
+    InputError
+        Named ``index`` for neither a name nor an iterable of names, or an
+        unknown name; named ``duration`` as for ``comfort``.
+    """
+    if not isinstance(index, str | Iterable):
+        raise InputError("index", index, "must be an index name or a list of them")
+    return _resolve_indices(index, duration)
 
 
 # --------------------------------------------------------------- one chunk
@@ -102,11 +129,13 @@ class Study:
         ):
             raise InputError("n_profile", n_profile, "must be None, 0 or a whole number >= 3")
         at, x = self.at, self.x
+        if at is not None and not isinstance(at, Iterable):  # not a name nor a list of them
+            carbody_points(vehicle, at, None)  # refused as by comfort
         at = None if at is None else ((at,) if isinstance(at, str) else tuple(at))
         x = None if x is None else tuple(real_number("x", v) for v in np.atleast_1d(x).tolist())
         if self.method not in METHODS:
             raise InputError("method", self.method, f"must be one of {', '.join(METHODS)}")
-        index, duration = _resolve_indices(self.index, self.duration)
+        index, duration = resolve_index(self.index, self.duration)
         fields = {
             "index": index,
             "duration": duration,

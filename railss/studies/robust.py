@@ -10,36 +10,42 @@ N_MV at the points, its maximum along the carbody, the busier actuator's
 r.m.s. force and the closed loop's least damping ratio
 ``ζ_min = min(-Re λ / |λ|)`` over its poles.  A case whose closed loop is
 unstable is a row with status ``unstable`` (and the ζ_min of its worst pole,
-negative) instead of an exception; a vehicle that cannot be built is a row
-with status ``error``.
+negative) instead of an exception; a vehicle that cannot be built, or whose
+loop cannot be closed (a nearly singular algebraic loop), is a row with status
+``error``.  A bad argument, a controller that is not valid in itself (not an
+LTI system, discrete-time, improper, with non-finite matrices) among them,
+raises :class:`~railss.errors.InputError` before any case runs.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..active.closedloop import closed_loop
+from ..active.closedloop import closed_loop, controller_matrices
 from ..active.loopbatch import loop_covariance_batch
 from ..active.schedule import controller_groups
 from ..errors import InputError
 from ..model.eom import model_bending, resolve_models
-from ..ride.comfort_index import n_mv
+from ..ride.comfort_index import _check_method, n_mv
 from ..ride.comfort_profile import profile_max
 from ..track.spectra import as_speeds
 from ..track.standard import track_spectrum
 from ..vehicle.argument import as_vehicle
 from ..vehicle.carbody import carbody_points, carbody_shape
 from ..vehicle.params import Vehicle
+from .cases import check_equipment_axes, normalise_axes
 
 __all__ = ["RobustResult", "RobustRow", "robust_sweep"]
 
-_POLE = re.compile(r"closed-loop pole ([-+0-9.e]+)([-+][0-9.e]+)j")
+_POLE = "closed-loop pole "
+"""How :func:`railss.active.closedloop.closed_loop` shows the pole of an unstable loop."""
+
+_NOT_SWEPT = ("speed_kmh", "track_A", "skyhook")  # speeds_kmh, track and controller instead
 
 
 @dataclass(frozen=True)
@@ -183,15 +189,32 @@ class RobustResult:
 
 
 def _zeta(poles: np.ndarray) -> float:
-    return float(np.min(-poles.real / np.maximum(np.abs(poles), 1e-300)))
+    with np.errstate(invalid="ignore"):  # a pole at infinity: NaN
+        return float(np.min(-poles.real / np.maximum(np.abs(poles), 1e-300)))
 
 
-def _unstable_zeta(exc: InputError) -> float:
-    m = _POLE.search(str(exc.value))
-    if m is None:
-        return math.nan
-    p = complex(float(m.group(1)), float(m.group(2)))
-    return -p.real / abs(p)
+def _unstable_pole(exc: InputError) -> complex | None:
+    """The pole of an unstable closed loop that ``exc`` reports, or None for another error.
+
+    Parameters
+    ----------
+    exc : InputError
+        Raised by :func:`railss.active.closedloop.closed_loop`.
+
+    Returns
+    -------
+    complex or None
+        The pole, read by :class:`complex` (every float Python writes:
+        ``1e-12``, ``-9.8e-13+6.7e-05j``, ``inf``, ``nan``, ``(1+2j)``);
+        None when ``exc`` is not about the stability of the loop.
+    """
+    text = exc.value
+    if exc.name != "controller" or not isinstance(text, str) or not text.startswith(_POLE):
+        return None
+    try:
+        return complex(text[len(_POLE) :].strip())
+    except ValueError:
+        return None
 
 
 def _vehicle_of(base: Vehicle, settings: dict) -> Vehicle:
@@ -242,17 +265,34 @@ def robust_sweep(
     Returns
     -------
     RobustResult
+
+    Raises
+    ------
+    InputError
+        Before any case runs: for ``axes`` that
+        :func:`railss.studies.cases.normalise_axes` refuses or an axis
+        ``speed_kmh``, ``track_A`` or ``skyhook``; for bad speeds (as for
+        :func:`railss.comfort`), models, points, track or method; for a
+        controller (or actuator) that is not valid whatever the vehicle.
     """
     base = as_vehicle(vehicle)
     if controller is None:
         raise InputError("controller", None, "is needed for a robustness sweep")
-    axes = list(axes.items()) if isinstance(axes, Mapping) else list(axes or ())
-    names = tuple(str(a[0]) for a in axes)
-    grid = list(itertools.product(*[[float(v) for v in np.atleast_1d(a[1])] for a in axes]))
+    axes = normalise_axes(axes, extra=("load",))
+    names = tuple(n for n, _ in axes)
+    for name in names:
+        if name in _NOT_SWEPT:
+            rule = "is no axis of a robustness sweep: give speeds_kmh, track or controller"
+            raise InputError("param", name, rule)
+    check_equipment_axes(base, names)
+    grid = list(itertools.product(*[values for _, values in axes]))
     speeds = as_speeds(speeds_kmh)
     models = resolve_models(models)
     spec = track_spectrum(track)
+    method = _check_method(method)
     groups = controller_groups(controller, speeds, actuator)
+    for K, _ in groups:  # what does not depend on the vehicle: refused now, not per case
+        controller_matrices(K)
     rows, labels = [], tuple(p[0] for p in carbody_points(base, at, x))
     for case, values in enumerate(grid):
         settings = dict(zip(names, values, strict=True))
@@ -274,10 +314,13 @@ def robust_sweep(
                 except InputError as exc:
                     if exc.name != "controller":
                         raise
+                    pole = _unstable_pole(exc)  # else a nearly singular loop: an error
+                    z = math.nan if pole is None else _zeta(np.array([pole]))
+                    status = "error" if pole is None else "unstable"
                     for i in idx:
                         found[i] = _failed(
-                            case, settings, speeds[i], model, len(points), "unstable",
-                            f"{exc.value}", _unstable_zeta(exc),
+                            case, settings, speeds[i], model, len(points), status,
+                            f"{exc.value}" if pole is not None else str(exc), z,
                         )  # fmt: skip
                     continue
                 S, aux = loop_covariance_batch(cl, np.array(speeds)[idx] / 3.6, spec, method)

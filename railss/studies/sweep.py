@@ -38,12 +38,12 @@ from ..engine import Engine
 from ..errors import InputError
 from ..progress import progress_enabled
 from ..ride.comfort_index import METHODS
+from ..standards.weighting import check_standard
 from ..track.standard import track_spectrum
 from ..vehicle.carbody import carbody_points
-from ..vehicle.equipment import parameter_value
 from ..vehicle.params import Vehicle
-from .cases import ALIASES, CaseTable, grid_axes
-from .chunks import BATCH, DEFAULT_PROFILE_POINTS, Study, _pair, _run_chunk
+from .cases import ALIASES, CaseTable, axis_items, check_equipment_axes, grid_axes
+from .chunks import BATCH, DEFAULT_PROFILE_POINTS, Study, _pair, _run_chunk, resolve_index
 from .result import SweepResult
 from .robust import robust_sweep
 
@@ -99,14 +99,17 @@ def sweep(
         Comfort indices, as for :func:`railss.ride.comfort_index.comfort`; each
         other than ``nmv`` adds a column (``Wz``, ``a_w_iso2631_1``, ...) and
         the critical point by it (``critical_Wz``, ...), from one more
-        covariance per case, model and weighting.
+        covariance per case, model and weighting.  With ``controller``, only
+        ``nmv`` (and ``standard`` only ``en12299``).
     duration : float, optional
-        Run length T, s, of the vibration dose value; giving it adds ``vdv``.
+        Run length T, s, of the vibration dose value; giving it adds ``vdv``
+        (not with ``controller``).
     engine : Engine, optional
         Where the cases run, in chunks (:class:`railss.engine.Engine`:
         serially, on an executor or on Dask, with or without a progress bar);
         by default serially in this process, with a progress bar when stderr
-        is a terminal (:func:`railss.progress.progress_enabled`).
+        is a terminal (:func:`railss.progress.progress_enabled`); with
+        ``controller``, the cases run serially here.
     controller : LTI system or ScheduledController, optional
         Judge this controller (or schedule) over the vehicle axes instead:
         :func:`railss.studies.robust.robust_sweep` (a row per case, speed and
@@ -120,8 +123,18 @@ def sweep(
     SweepResult
         Identical, in value and order, whatever the execution engine; a
         :class:`railss.studies.robust.RobustResult` with ``controller``.
+
+    Raises
+    ------
+    InputError
+        Naming the argument at fault: ``axes`` of the wrong kind, an axis
+        (``param``) or value that :func:`railss.studies.cases.make_cases`
+        refuses, ``speeds_kmh``, ``at``, ``x``, ``index``, ``controller``
+        (not an LTI system, non-finite, ...) and so on; a vehicle that is not
+        physical is recorded in its case instead.
     """
     if controller is not None:
+        _robust_options(index, duration, standard, engine)
         return robust_sweep(
             axes, vehicle, controller=controller, speeds_kmh=250.0 if speeds_kmh is None else
             speeds_kmh, models=models, at=at, x=x, track=track, method=method,
@@ -139,20 +152,14 @@ def sweep(
         duration=duration,
     )
     track = track_spectrum(track)
-    if axes is not None and not isinstance(axes, Mapping):
-        axes = list(axes)  # read twice: for the grid and for the swept names
-    raw = list(axes) if isinstance(axes, Mapping) else [a[0] for a in axes or () if _pair(a)]
+    axes = axis_items(axes)  # read twice: for the grid and for the swept names
+    raw = [a[0] for a in axes if _pair(a) and isinstance(a[0], str)]
     if not any(ALIASES.get(n, n) == "track_A" for n in raw):  # one track for every case
         method = "integral" if track.method == "integral" and method in METHODS else method
         study = replace(study, method=method, track=track)
     full_axes = grid_axes(axes, speeds_kmh=speeds_kmh, track=track)
     table = CaseTable.from_axes(full_axes)
-    for name in table.names:  # an equipment item the base vehicle lacks: refused now
-        if name.startswith("eq"):
-            try:
-                parameter_value(study.vehicle, name)
-            except InputError as exc:
-                raise InputError("param", name, exc.rule) from None
+    check_equipment_axes(study.vehicle, table.names)  # an item the base lacks: refused now
     if "L" not in table.names:  # positions against L now; per case when L is swept
         carbody_points(study.vehicle, None, study.x)
     if engine is None:  # a bar when stderr is a terminal (railss.progress)
@@ -162,3 +169,17 @@ def sweep(
     cost = case_cost(full_axes, study)  # tasks of at least MIN_TASK_SECONDS of work
     blocks = engine.map(_run_chunk, table, args=(study,), desc="sweep", align=BATCH, cost=cost)
     return study._result(full_axes, table, blocks)
+
+
+def _robust_options(index, duration, standard, engine) -> None:
+    """Refuse, with ``controller``, an option the robustness sweep does not take."""
+    names, duration = resolve_index(index, duration)
+    rule = "is not taken with controller: a robustness sweep gives N_MV by en12299"
+    if duration is not None:
+        raise InputError("duration", duration, rule)
+    if names != ("nmv",):
+        raise InputError("index", index, rule)
+    if check_standard(standard) != "en12299":
+        raise InputError("standard", standard, rule)
+    if engine is not None and not isinstance(engine, Engine):
+        raise InputError("engine", engine, "must be a railss.engine.Engine")
