@@ -33,6 +33,7 @@ if TYPE_CHECKING:
     import control as ct
 
 from ..errors import InputError
+from ..realvalue import as_real, finite_real
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .controllers import check_signals, modal_skyhook, static_gain
@@ -50,6 +51,10 @@ SCALES = ("linear", "log")
 """How a parameter maps to the optimiser's unit interval: ``lo + u (hi - lo)`` or
 ``lo (hi/lo)^u`` (for corner frequencies)."""
 
+CORNER_MAX_HZ = 1e6
+"""The highest corner frequency of :class:`BandPassSkyhook`, Hz: far above any
+dynamics of a vehicle, and low enough that ``ω_h ω_l`` and the tangents stay finite."""
+
 
 class ControllerStructure:
     """A parametrised controller: names, start values, bounds, a realization and its tangents.
@@ -60,11 +65,16 @@ class ControllerStructure:
     Parameters
     ----------
     start : mapping
-        ``{name: value}`` for every parameter.
+        ``{name: value}`` for every parameter, finite real numbers.
     bounds : mapping
-        ``{name: (lo, hi)}`` for every parameter; ``lo < hi``, start within.
+        ``{name: (lo, hi)}`` for every parameter; finite, ``lo < hi``, start within.
     scales : mapping, optional
         ``{name: 'linear' | 'log'}``; linear by default (log needs ``lo > 0``).
+
+    Raises
+    ------
+    InputError
+        Naming the parameter (or ``start``, ``bounds``, ``scales``) at fault.
     """
 
     names: tuple[str, ...] = ()
@@ -73,21 +83,18 @@ class ControllerStructure:
         self.start = self._values("start", start)
         lo, hi = {}, {}
         for name in self._keys("bounds", bounds):
-            try:
-                a, b = (float(x) for x in bounds[name])
-            except (TypeError, ValueError):
-                raise InputError(
-                    name, bounds[name], "bounds must be two numbers (lo, hi)"
-                ) from None
-            if not (math.isfinite(a) and math.isfinite(b) and a < b):
-                raise InputError(name, bounds[name], "bounds must be finite with lo < hi")
+            a, b = self._bounds(name, bounds[name])
             if not a <= self.start[name] <= b:
                 raise InputError(
                     name, bounds[name], f"bounds must contain the start value {self.start[name]:g}"
                 )
             lo[name], hi[name] = a, b
         self.bounds = {n: (lo[n], hi[n]) for n in self.names}
-        scales = dict(scales or {})
+        if scales is None:
+            scales = {}
+        if not isinstance(scales, Mapping):
+            rule = f"must be a mapping {{name: {' | '.join(map(repr, SCALES))}}}"
+            raise InputError("scales", scales, rule)
         for name in scales:
             if name not in self.names:
                 raise InputError(
@@ -95,10 +102,21 @@ class ControllerStructure:
                 )
         self.scales = {n: scales.get(n, "linear") for n in self.names}
         for name, scale in self.scales.items():
-            if scale not in SCALES:
+            if not isinstance(scale, str) or scale not in SCALES:
                 raise InputError(name, scale, f"the scale must be one of {', '.join(SCALES)}")
             if scale == "log" and lo[name] <= 0:
                 raise InputError(name, self.bounds[name], "a log scale needs bounds lo > 0")
+
+    @staticmethod
+    def _bounds(name: str, given) -> tuple[float, float]:
+        """``(lo, hi)`` of one parameter: two finite real numbers, ``lo < hi``."""
+        try:
+            a, b = (as_real(x) for x in given)
+        except (TypeError, ValueError):
+            raise InputError(name, given, "bounds must be two numbers (lo, hi)") from None
+        if not (math.isfinite(a) and math.isfinite(b) and a < b):
+            raise InputError(name, given, "bounds must be finite with lo < hi")
+        return a, b
 
     def _keys(self, what: str, values) -> list[str]:
         if not isinstance(values, Mapping):
@@ -112,16 +130,11 @@ class ControllerStructure:
         return list(self.names)
 
     def _values(self, what: str, theta) -> dict[str, float]:
-        """``{name: value}`` checked: every parameter, finite numbers."""
-        out = {}
-        for name in self._keys(what, theta):
-            value = theta[name]
-            if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
-                raise InputError(name, value, "must be a number")
-            if not math.isfinite(value):
-                raise InputError(name, value, "must be finite")
-            out[name] = float(value)
-        return out
+        """``{name: value}`` checked: every parameter, finite real numbers."""
+        return {
+            name: finite_real(name, theta[name], error=InputError)
+            for name in self._keys(what, theta)
+        }
 
     def realize(self, theta: Mapping) -> ct.StateSpace:
         """The controller at ``theta``, a named continuous-time StateSpace.
@@ -176,9 +189,16 @@ class BandPassSkyhook(ControllerStructure):
         By default ``g`` in [0, 1e6] N·s/m, ``f_l`` in [0.02, 8] Hz and
         ``f_h`` in [8, 100] Hz (a band as narrow as one around the first
         bending mode is within reach).  The ``f_l`` bounds must lie below the
-        ``f_h`` bounds, so the corners stay ordered.
+        ``f_h`` bounds, so the corners stay ordered, and within
+        (0, :data:`CORNER_MAX_HZ`] (1e6 Hz).
     scales : mapping, optional
         By default log for the corners, linear for the gains.
+
+    Notes
+    -----
+    :meth:`realize` and :meth:`tangents` take any finite gains and corners
+    in (0, 1e6] Hz (not only values within the bounds, which are the
+    tuner's), so that every matrix is finite.
     """
 
     names = ("g1", "g2", "f_l", "f_h")
@@ -195,13 +215,16 @@ class BandPassSkyhook(ControllerStructure):
             raise InputError("f_l", self.bounds["f_l"], rule)
         if self.bounds["f_l"][0] <= 0:
             raise InputError("f_l", self.bounds["f_l"], "bounds must be > 0 Hz")
+        if self.bounds["f_h"][1] > CORNER_MAX_HZ:
+            rule = f"bounds must be at most {CORNER_MAX_HZ:g} Hz"
+            raise InputError("f_h", self.bounds["f_h"], rule)
 
     def _blocks(self, theta):
         t = self._values("theta", theta)
-        wl, wh = 2 * math.pi * t["f_l"], 2 * math.pi * t["f_h"]
         for name in ("f_l", "f_h"):
-            if t[name] <= 0:
-                raise InputError(name, t[name], "must be > 0 Hz")
+            if not 0 < t[name] <= CORNER_MAX_HZ:
+                raise InputError(name, theta[name], f"must be > 0 and at most {CORNER_MAX_HZ:g} Hz")
+        wl, wh = 2 * math.pi * t["f_l"], 2 * math.pi * t["f_h"]
         return t, wl, wh
 
     def realize(self, theta: Mapping) -> ct.StateSpace:
@@ -324,7 +347,10 @@ class StaticStructure(ControllerStructure):
         """
         t = self._values("theta", theta)
         b = self._basis
-        D = sum(t[n] * b.D[n] for n in self.names)
+        with np.errstate(over="ignore", invalid="ignore"):
+            D = sum(t[n] * b.D[n] for n in self.names)
+        if not np.isfinite(D).all():
+            raise InputError("theta", t, "gives a gain Σ θ_j D_j that is not finite")
         return static_gain(D, b.inputs, b.outputs, name=self.label)
 
     def tangents(self, theta: Mapping) -> dict[str, tuple[np.ndarray, ...]]:

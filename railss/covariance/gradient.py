@@ -81,6 +81,10 @@ class Channel(NamedTuple):
     dD: np.ndarray  # (q, m, 8)
 
 
+_REPEATED = 1e-6
+"""Relative distance below which two poles of H_j count as one repeated pole (no tangents)."""
+
+
 class _Form(NamedTuple):
     """Poles, residues and feedthroughs of G_j, with their tangents (leading axis q)."""
 
@@ -92,6 +96,7 @@ class _Form(NamedTuple):
     dr: np.ndarray  # (q, 4, np, m)
     dD: np.ndarray  # (q, 4, m)
     dE: np.ndarray  # (q, 4, m)
+    repeated: bool = False  # two poles of H_j within _REPEATED: no residue-form tangents
 
 
 def _vehicle_form(ch: Channel) -> _Form:
@@ -110,7 +115,12 @@ def _vehicle_form(ch: Channel) -> _Form:
     dlam = np.diagonal(Eh, axis1=1, axis2=2).copy()
     gap = lam[None, :] - lam[:, None]
     np.fill_diagonal(gap, 1.0)
-    F = Eh / gap
+    # poles that coincide, as when a zero gain cuts two equal filters off the loop (1e-16
+    # apart, or 1e-8 for a defective pair): their eigenvector tangents do not exist, and
+    # every speed takes lyapunov_tangents (the two bogies' bounce of Table 1 are 1.6e-5 apart)
+    close = np.abs(gap) <= _REPEATED * np.abs(lam)[None, :]
+    np.fill_diagonal(close, False)
+    F = np.divide(Eh, gap, out=np.zeros_like(Eh), where=~close)
     F[:, np.arange(len(lam)), np.arange(len(lam))] = 0.0
     dleft = Vinv @ dBh - F @ left
     dright = ch.dC @ V + right @ F
@@ -118,7 +128,7 @@ def _vehicle_form(ch: Channel) -> _Form:
     drho = np.swapaxes(dleft, 1, 2)[..., None] * right.T[None, None] + (
         left.T[None, :, :, None] * np.swapaxes(dright, 1, 2)[:, None]
     )
-    return _Form(lam, rho, D0, E, dlam, drho, dD0, dE)
+    return _Form(lam, rho, D0, E, dlam, drho, dD0, dE, bool(close.any()))
 
 
 def _at(f: _Form, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -146,7 +156,8 @@ def _weighted(f: _Form, standard: str) -> _Form:
     p = np.concatenate([f.p, pw])
     dp = np.concatenate([f.dp, np.zeros((q, len(pw)))], axis=1)
     zero = np.zeros((4, m))
-    return _Form(p, r, zero, zero, dp, dr, np.zeros((q, 4, m)), np.zeros((q, 4, m)))
+    dz = np.zeros((q, 4, m))
+    return _Form(p, r, zero, zero, dp, dr, dz, dz, f.repeated)
 
 
 def residue_form(ch: Channel, standard: str | None) -> _Form:
@@ -199,9 +210,10 @@ def near_speeds(f: _Form, V: np.ndarray, track) -> np.ndarray:
     Returns
     -------
     ndarray of bool
+        Every speed when two poles of G nearly coincide (``f.repeated``).
     """
     _, Oc, Or = shaping_factor(track)
-    if abs(Oc - Or) < _GAP * max(Oc, Or):
+    if f.repeated or abs(Oc - Or) < _GAP * max(Oc, Or):
         return np.ones(len(V), dtype=bool)
     s0 = -np.concatenate([V * Oc, V * Or])
     d = np.abs(s0[:, None] - f.p[None, :]) / np.abs(s0)[:, None]

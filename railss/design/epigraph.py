@@ -19,16 +19,51 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from numbers import Integral
 
 import numpy as np
 
-__all__ = ["EpigraphSolution", "Evaluation", "solve_epigraph"]
+from ..errors import InputError
+
+__all__ = ["MAX_ITER", "EpigraphSolution", "Evaluation", "check_max_iter", "solve_epigraph"]
+
+MAX_ITER = 10_000
+"""The largest iteration limit accepted: SLSQP takes a C int, and each
+iteration costs at least one evaluation of the whole envelope."""
 
 FEASIBILITY_TOL = 1e-6
 """Relative amount by which a scaled constraint may exceed its limit and still count as met."""
 
 ACTIVE_TOL = 1e-3
 """A constraint within this relative distance of its limit is reported active."""
+
+
+def check_max_iter(max_iter: object, name: str = "max_iter") -> int:
+    """An iteration limit: an integer from 1 to :data:`MAX_ITER`, else an input error.
+
+    Parameters
+    ----------
+    max_iter : object
+        The limit as given: an ``int`` or a numpy integer (not a bool, a float
+        or a string).
+    name : str
+        The argument the error names.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    InputError
+        For anything else, or a value out of range.
+    """
+    rule = f"must be an integer from 1 to {MAX_ITER}"
+    if isinstance(max_iter, bool | np.bool_) or not isinstance(max_iter, Integral):
+        raise InputError(name, max_iter, rule)
+    if not 1 <= max_iter <= MAX_ITER:
+        raise InputError(name, max_iter, rule)
+    return int(max_iter)
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,7 +144,7 @@ def solve_epigraph(
     u0 : ndarray, shape (n,)
         Start, in the unit box.
     max_iter : int
-        SLSQP's iteration limit.
+        SLSQP's iteration limit, 1 to :data:`MAX_ITER`.
     ftol : float
         SLSQP's tolerance on the objective.
     callback : callable, optional
@@ -122,6 +157,7 @@ def solve_epigraph(
     """
     from scipy.optimize import minimize
 
+    max_iter = check_max_iter(max_iter)
     history: list[tuple[np.ndarray, Evaluation]] = []
     memo: dict[bytes, Evaluation] = {}
 

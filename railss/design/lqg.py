@@ -38,6 +38,7 @@ if TYPE_CHECKING:
 
 from ..active.actuator import as_actuator
 from ..errors import InputError
+from ..realvalue import as_real
 from ..ride.comfort_index import n_mv
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
@@ -84,7 +85,7 @@ def _noise(measured: tuple[str, ...], sensor_noise) -> np.ndarray:
             f"must be one number or one per measured signal ({len(measured)})",
         )
     for s in sigma:
-        if isinstance(s, bool) or not isinstance(s, Real) or not 0 < s < math.inf:
+        if isinstance(s, bool) or not isinstance(s, Real) or not 0 < as_real(s) < math.inf:
             raise InputError("sensor_noise", s, "must be a finite number > 0")
     return sigma.astype(float)
 

@@ -35,9 +35,9 @@ from ..track.spectra import as_speeds
 from ..vehicle.argument import as_vehicle
 from ..vehicle.equipment import equipment_parameters
 from ..vehicle.params import Vehicle, parameter_range
-from .epigraph import ACTIVE_TOL, Evaluation, solve_epigraph
+from .epigraph import ACTIVE_TOL, Evaluation, check_max_iter, solve_epigraph
 from .optimize_result import ConstraintValue, OptimizeResult
-from .terms import DIFFERENTIABLE, TermSpec, comfort_terms
+from .terms import DIFFERENTIABLE, TermSpec, check_at, comfort_terms
 from .tune import FORCE_CONSTRAINT, ControllerStructure, tune
 
 __all__ = ["CONSTRAINTS", "OBJECTIVES", "REGIONS", "optimize"]
@@ -203,9 +203,10 @@ def optimize(
     region : {'carbody', 'between-pivots', 'points'}
         Where the index is judged: the maximum along the whole carbody (ends
         included), between the pivots, or at the named points ``at``.
-    at : sequence, optional
-        Points for ``region='points'`` (names or positions x from the front
-        end, m); the three named points by default.
+    at : str or sequence, optional
+        Points for ``region='points'``: a name, or a list of names
+        (``front``, ``centre``, ``rear``) and positions x from the front end
+        (m, 0 to L); the three named points by default.
     index : str
         Comfort index (:data:`railss.standards.indices.INDICES`).
     track : track or sequence of tracks
@@ -224,7 +225,8 @@ def optimize(
     objective : {'max'}
         The worst value over the envelope.
     max_iter : int
-        Iteration limit of the solver.
+        Iteration limit of the solver, an integer from 1 to
+        :data:`railss.design.epigraph.MAX_ITER` (10000).
     progress : bool, optional
         Show a progress bar; by default when standard error is a terminal.
 
@@ -239,14 +241,14 @@ def optimize(
         return _tune(controller, vehicle, params, speeds_kmh, region, at, index, track, model,
                      constraints, max_iter, progress)  # fmt: skip
     vehicle = as_vehicle(vehicle)
+    max_iter = check_max_iter(max_iter)
     names, lo, hi = _check_params(vehicle, params)
     speeds = as_speeds(speeds_kmh)
     if not speeds:
         raise InputError("speeds_kmh", speeds_kmh, "must give at least one speed")
     if region not in REGIONS:
         raise InputError("region", region, f"must be one of {', '.join(REGIONS)}")
-    if at is not None and region != "points":
-        raise InputError("at", at, "goes with region='points'")
+    at = check_at(vehicle, at, region)
     if objective not in OBJECTIVES:
         raise InputError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")
     tracks = tuple(track) if isinstance(track, list | tuple) else (track,)
@@ -256,7 +258,7 @@ def optimize(
     spec = TermSpec(
         speeds_kmh=tuple(speeds),
         region=region,
-        at=None if at is None else tuple(at),
+        at=at,
         index=check_index(index),
         model=model,
         controller=controller,

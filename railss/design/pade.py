@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from numbers import Real
+from numbers import Integral, Real
 
 import control as ct
 import numpy as np
@@ -31,8 +31,9 @@ from ..active.plant import PlantMatrices, plant_matrices
 from ..covariance.spectral import spectral_model
 from ..errors import InputError
 from ..model.statespace import point_signal
+from ..realvalue import finite_real
 from ..ride.comfort_index import n_mv
-from ..standards.weighting import wab_abcd
+from ..standards.weighting import check_standard, wab_abcd
 from ..track.excitation import axle_offsets, shaping_matrices
 from ..track.spectra import check_speed
 from ..vehicle.argument import as_vehicle
@@ -43,10 +44,11 @@ __all__ = ["design_plant", "design_plant_matrices", "pade_abcd", "pade_n_mv", "p
 
 
 def _check_order(order, name: str = "order") -> int:
-    if isinstance(order, bool) or not isinstance(order, Real) or int(order) != order:
-        raise InputError(name, order, "must be a whole number from 1 to 10")
-    if not 1 <= order <= 10:
-        raise InputError(name, order, "must be a whole number from 1 to 10")
+    rule = "must be a whole number from 1 to 10"
+    if isinstance(order, bool) or not isinstance(order, Real):
+        raise InputError(name, order, rule)
+    if not (isinstance(order, Integral) or float(order).is_integer()) or not 1 <= order <= 10:
+        raise InputError(name, order, rule)  # NaN and ±inf are not whole
     return int(order)
 
 
@@ -239,10 +241,23 @@ def _weights(name: str, value, signals: tuple[str, ...], unit: str) -> np.ndarra
         rho = np.repeat(rho, len(signals))
     if rho.size != len(signals):
         raise InputError(name, value, f"must be one number or one per signal ({len(signals)})")
+    out = []
     for r in rho:
-        if isinstance(r, bool) or not isinstance(r, Real) or not 0 < r < np.inf:
+        try:
+            out.append(finite_real(name, r, error=InputError))
+        except InputError:
+            out.append(math.nan)
+        if not out[-1] > 0:
             raise InputError(name, r, f"must be a finite number > 0, {unit}")
-    return rho.astype(float)
+    return np.array(out)
+
+
+def _check_weighting(standard) -> str:
+    """The weighting of the design plant, an error naming ``standard`` if unknown."""
+    try:
+        return check_standard(standard)
+    except InputError as err:
+        raise InputError("standard", standard, err.rule) from None
 
 
 def design_plant_matrices(
@@ -278,22 +293,27 @@ def design_plant_matrices(
         Positions from the front end, m.  With neither ``at`` nor ``x`` the
         three named points are used.
     pade_order : int
-        Order of the Padé approximants of the axle delays, 1 to 10.
+        Order of the Padé approximants of the axle delays, a whole number
+        from 1 to 10.
     track : {'poor', 'good'} or float
         Track quality or the constant A of eq. (23), rad·m.
     actuators_x : iterable of float
         Positions of carbody point actuators, m from the front end.
     force_weight : float or sequence of float
         Weight ρ of each actuator force in the performance output, (m/s²)/N:
-        ``z_F = ρ F``.  One number for all actuators, or one per actuator.
+        ``z_F = ρ F``.  One number for all actuators, or one per actuator;
+        each finite and > 0.
     n_bending : int, optional
         Flexible carbody modes; the vehicle's carbody by default.
-    standard : {'en12299', 'iso2631'}
-        Wa·Wb variant (see :mod:`railss.standards.weighting`).
+    standard : {'en12299', 'iso2631-4', 'iso2631-1', 'sperling'}
+        The weighting of the accelerations (:data:`railss.standards.weighting.STANDARDS`;
+        ``iso2631`` is ``iso2631-4``): a Wa·Wb variant, 8 states per point, or
+        Sperling's B_z, 3.
     sensor_noise : float or sequence of float, optional
         Add a noise input ``n_<signal>`` to every measured signal, scaled by
         this (one number, or one per measured signal, in its unit per unit
-        white noise), as H2 synthesis needs (``D21`` of full row rank).
+        white noise; each finite and > 0), as H2 synthesis needs (``D21`` of
+        full row rank).
     full_state : bool
         Output the states first (``C = I``, ``D = 0``), as
         :func:`control.create_statefbk_iosystem` needs for full-state feedback.
@@ -318,11 +338,12 @@ def design_plant_matrices(
     points = [point_signal(p[0]) for p in carbody_points(vehicle, at, x)]
     acc_rows = [pl.outputs.index(f"acc_{p}") for p in points]
     Af, Bw = shaping_matrices(track, V)  # states [eta1, eta1_dot]
-    Aw, Bwab, Cwab, Dwab = wab_abcd(standard)
+    Aw, Bwab, Cwab, Dwab = wab_abcd(_check_weighting(standard))
+    nw = Aw.shape[0]  # 8 for Wa·Wb, 3 for Sperling's B_z
     offsets = axle_offsets(vehicle)
     parts = [pade_abcd((offsets[0] - offsets[j]) / V, order) for j in range(4)]
 
-    sizes = [2, *(p[0].shape[0] for p in parts), pl.A.shape[0], *(8 for _ in points)]
+    sizes = [2, *(p[0].shape[0] for p in parts), pl.A.shape[0], *(nw for _ in points)]
     starts = np.concatenate([[0], np.cumsum(sizes)])
     N, nu = int(starts[-1]), len(forces)
     blocks = [slice(int(a), int(b)) for a, b in itertools.pairwise(starts)]
@@ -356,7 +377,7 @@ def design_plant_matrices(
     pade_states = [f"pade{j + 1}[{i}]" for j, p in enumerate(parts) for i in range(p[0].shape[0])]
     states = (
         "eta1", "eta1_dot", *pade_states, *pl.states,
-        *(f"wab_{p}[{i}]" for p in points for i in range(8)),
+        *(f"wab_{p}[{i}]" for p in points for i in range(nw)),
     )  # fmt: skip
     C = [Cz, np.zeros((nu, N)), Cy]
     D = [Dz, DF, Dy]
@@ -419,22 +440,25 @@ def design_plant(
         Positions from the front end, m.  With neither ``at`` nor ``x`` the
         three named points are used.
     pade_order : int
-        Order of the Padé approximants of the axle delays, 1 to 10 (see the
-        error table in ``docs/comfort.rst``).
+        Order of the Padé approximants of the axle delays, a whole number
+        from 1 to 10 (see the error table in ``docs/comfort.rst``).
     track : {'poor', 'good'} or float
         Track quality or the constant A of eq. (23), rad·m.
     actuators_x : iterable of float
         Positions of carbody point actuators, m from the front end.
     force_weight : float or sequence of float
-        Weight ρ of each actuator force, (m/s²)/N: ``z_F = ρ F``.
+        Weight ρ of each actuator force, (m/s²)/N: ``z_F = ρ F``; finite and > 0.
     n_bending : int, optional
         Flexible carbody modes; the vehicle's carbody by default.
-    standard : {'en12299', 'iso2631'}
-        Wa·Wb variant (see :mod:`railss.standards.weighting`).
+    standard : {'en12299', 'iso2631-4', 'iso2631-1', 'sperling'}
+        The weighting of the accelerations (:data:`railss.standards.weighting.STANDARDS`;
+        ``iso2631`` is ``iso2631-4``): a Wa·Wb variant, 8 states per point, or
+        Sperling's B_z, 3.
     sensor_noise : float or sequence of float, optional
         Add a noise input ``n_<signal>`` to every measured signal, scaled by
         this (one number, or one per measured signal, in its unit per unit
-        white noise), as H2 synthesis needs (``D21`` of full row rank).
+        white noise; each finite and > 0), as H2 synthesis needs (``D21`` of
+        full row rank).
     full_state : bool
         Output the states first (``C = I``, ``D = 0``), as
         :func:`control.create_statefbk_iosystem` needs for full-state feedback.

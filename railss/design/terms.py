@@ -20,13 +20,22 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..covariance.suspension import SUSPENSION_OUTPUTS
+from ..errors import InputError
 from ..model.sensitivity import HEIGHTS, PARAMETERS
+from ..realvalue import finite_real
 from ..ride.comfort_gradient import design_evaluation
 from ..track.standard import track_spectrum
 from ..vehicle.carbody import carbody_points
 from ..vehicle.params import Vehicle
 
-__all__ = ["BETWEEN_PIVOTS_POINTS", "DIFFERENTIABLE", "TermSpec", "Terms", "comfort_terms"]
+__all__ = [
+    "BETWEEN_PIVOTS_POINTS",
+    "DIFFERENTIABLE",
+    "TermSpec",
+    "Terms",
+    "check_at",
+    "comfort_terms",
+]
 
 DIFFERENTIABLE = (*PARAMETERS, *HEIGHTS)
 """The parameters with exact gradients, which :func:`railss.optimize` can tune."""
@@ -111,6 +120,52 @@ class Terms:
         return float(self.term_speed[k]), self.where[k]
 
 
+def check_at(vehicle: Vehicle, at, region: str) -> tuple | None:
+    """The points ``at`` of ``region='points'``, checked: names and positions, or None.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Whose carbody the positions lie on.
+    at : str, sequence or None
+        A point name, or a list (or tuple, or array) of point names and
+        positions x from the front end, m (0 <= x <= L).
+    region : str
+        The region; ``at`` goes with ``'points'`` only.
+
+    Returns
+    -------
+    tuple or None
+        The names and the positions (as floats), in order.
+
+    Raises
+    ------
+    InputError
+        Naming ``at``: not a name, a position or a list of them, an unknown
+        name, a position off the carbody, an empty list, or ``at`` with
+        another region.
+    """
+    if at is None:
+        return None
+    if region != "points":
+        raise InputError("at", at, "goes with region='points'")
+    if isinstance(at, str):
+        at = [at]
+    elif isinstance(at, np.ndarray) and at.ndim == 1:
+        at = at.tolist()
+    elif not isinstance(at, list | tuple):
+        raise InputError("at", at, "must be a point name or a list of point names and positions, m")
+    if not at:
+        raise InputError("at", at, "must name at least one point or position")
+    points = [p if isinstance(p, str) else finite_real("at", p, error=InputError) for p in at]
+    for p in points:
+        try:
+            carbody_points(vehicle, **({"at": [p]} if isinstance(p, str) else {"x": [p]}))
+        except InputError as err:
+            raise InputError("at", p, err.rule) from None
+    return tuple(points)
+
+
 def _points(vehicle: Vehicle, spec: TermSpec) -> tuple[list, list[float]]:
     if spec.region == "between-pivots":
         named = dict(carbody_points(vehicle))
@@ -168,8 +223,6 @@ def comfort_terms(
     n = len(ev.names)
     if region == "carbody":
         if spec.index != "nmv":
-            from ..errors import InputError
-
             raise InputError("index", spec.index, "region 'carbody' is judged by nmv only")
         f = np.array([r.N_max for r in ev.profile])
         df = np.array([[r.gradient[p] for p in ev.names] for r in ev.profile]).reshape(-1, n)

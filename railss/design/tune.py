@@ -21,7 +21,6 @@ epigraph form (:func:`railss.design.epigraph.solve_epigraph`), as
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import replace
 
@@ -30,17 +29,25 @@ import numpy as np
 from ..active.structures import ControllerStructure
 from ..errors import InputError
 from ..progress import progress_bar
+from ..realvalue import finite_real
 from ..ride.comfort_profile import comfort_profile
 from ..track.spectra import as_speeds
 from ..vehicle.argument import as_vehicle
-from .epigraph import ACTIVE_TOL, Evaluation, solve_epigraph
+from .epigraph import ACTIVE_TOL, Evaluation, check_max_iter, solve_epigraph
 from .optimize_result import ConstraintValue, OptimizeResult
-from .terms import TermSpec, comfort_terms
+from .terms import TermSpec, check_at, comfort_terms
 
-__all__ = ["FORCE_CONSTRAINT", "ControllerStructure", "tune"]
+__all__ = ["FORCE_CONSTRAINT", "FORCE_TARGET_MIN", "ControllerStructure", "tune"]
 
 FORCE_CONSTRAINT = "force_rms_N"
 """The name of the force budget among the result's constraints."""
+
+FORCE_TARGET_MIN = 1e-3
+"""The smallest force budget accepted, N.  The solver works on the forces
+divided by the budget (and their gradients likewise); a budget of a
+millinewton keeps those quotients far inside the float range for any force a
+railway actuator can give (a budget of 5e-324 N makes them infinite), and no
+actuator is sized below it."""
 
 _REGIONS = ("carbody", "between-pivots", "points")
 
@@ -59,7 +66,7 @@ class _Map:
         lin = self.lo + u * (self.hi - self.lo)
         with np.errstate(divide="ignore", invalid="ignore"):
             log = self.lo * (self.hi / self.lo) ** u
-        return np.where(self.log, log, lin)
+        return np.clip(np.where(self.log, log, lin), self.lo, self.hi)  # no rounding past a bound
 
     def dtheta(self, u: np.ndarray) -> np.ndarray:
         """dθ/du, elementwise."""
@@ -77,16 +84,10 @@ class _Map:
 
 
 def _check_target(force_rms_target) -> float:
-    if isinstance(force_rms_target, bool):
-        raise InputError("force_rms_target", force_rms_target, "must be a positive number, N")
-    try:
-        value = float(force_rms_target)
-    except (TypeError, ValueError):
-        raise InputError(
-            "force_rms_target", force_rms_target, "must be a positive number, N"
-        ) from None
-    if not (math.isfinite(value) and value > 0):
-        raise InputError("force_rms_target", force_rms_target, "must be positive and finite, N")
+    value = finite_real("force_rms_target", force_rms_target, error=InputError)
+    if not value >= FORCE_TARGET_MIN:
+        rule = f"must be a force of at least {FORCE_TARGET_MIN:g} N (and finite)"
+        raise InputError("force_rms_target", force_rms_target, rule)
     return value
 
 
@@ -116,16 +117,19 @@ def tune(
         The speeds of the envelope, km/h.
     force_rms_target : float
         The budget: r.m.s. force of each actuator at every speed and on every
-        track at most this, N.
+        track at most this, N; finite and at least :data:`FORCE_TARGET_MIN`
+        (1e-3 N).
     region : {'carbody', 'between-pivots', 'points'}
         Where N_MV is judged (as for :func:`railss.optimize`).
-    at : sequence, optional
-        Points for ``region='points'``.
+    at : str or sequence, optional
+        Points for ``region='points'`` (names and positions, as for
+        :func:`railss.optimize`).
     track : track or sequence of tracks
         The worst over all counts.
     model : {'flexible', 'rigid'}
     max_iter : int
-        Iteration limit of the solver.
+        Iteration limit of the solver, an integer from 1 to
+        :data:`railss.design.epigraph.MAX_ITER` (10000).
     progress : bool, optional
         Show a progress bar; by default when standard error is a terminal.
 
@@ -140,28 +144,27 @@ def tune(
     Raises
     ------
     InputError
-        For a structure that is not a ControllerStructure, a non-positive
-        budget, no speeds, an unknown region, or a closed loop the structure
-        leaves unstable.
+        For a structure that is not a ControllerStructure, a budget that is
+        not a finite force of at least 1e-3 N, an iteration limit out of
+        range, no speeds, an unknown region, bad points ``at``, or a closed
+        loop the structure leaves unstable.
     """
     if not isinstance(structure, ControllerStructure):
         rule = "must be a railss.active.structures.ControllerStructure"
         raise InputError("structure", type(structure).__name__, rule)
     vehicle = as_vehicle(vehicle)
     target = _check_target(force_rms_target)
+    max_iter = check_max_iter(max_iter)
     speeds = as_speeds(speeds_kmh)
     if not speeds:
         raise InputError("speeds_kmh", speeds_kmh, "must give at least one speed")
     if region not in _REGIONS:
         raise InputError("region", region, f"must be one of {', '.join(_REGIONS)}")
-    if at is not None and region != "points":
-        raise InputError("at", at, "goes with region='points'")
+    at = check_at(vehicle, at, region)
     tracks = tuple(track) if isinstance(track, list | tuple) else (track,)
     if not tracks:
         raise InputError("track", track, "must give at least one track")
-    spec = TermSpec(
-        tuple(speeds), region, None if at is None else tuple(at), "nmv", model, None, False
-    )
+    spec = TermSpec(tuple(speeds), region, at, "nmv", model, None, False)
     m = _Map(structure)
     kept: dict[bytes, list] = {}
 
