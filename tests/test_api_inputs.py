@@ -68,6 +68,7 @@ CASES = {
     "comfort profile=1": (lambda: railss.comfort(profile=1), "profile", "True or False"),
     "comfort track huge": (lambda: railss.comfort(track=HUGE), "track_A", "from 1e-300 to 1"),
     "comfort x huge": (lambda: railss.comfort(x=HUGE), "x", "0 <= x <= L"),
+    "comfort x ragged": (lambda: railss.comfort(x=[1.0, [2.0, 3.0]]), "x", "number of metres"),
     "comfort duration huge": (lambda: railss.comfort(duration=HUGE), "duration", "seconds"),
     "modal_analysis n_bending=nan": (
         lambda: railss.modal_analysis(n_bending=math.nan),

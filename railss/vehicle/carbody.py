@@ -353,7 +353,11 @@ def carbody_points(vehicle: Vehicle, at=None, x=None) -> list[tuple[str, float]]
         if not isinstance(name, str) or name not in named:
             raise InputError("point", name, f"must be one of {', '.join(POINT_NAMES)}")
         out.append((name, round(named[name], 12)))  # 3.7, not 3.6999999999999993
-    for value in [] if x is None else np.atleast_1d(x).tolist():
+    try:
+        xs = [] if x is None else np.atleast_1d(x).tolist()
+    except ValueError:  # a ragged nesting: each item judged below
+        xs = np.atleast_1d(np.asarray(x, dtype=object)).tolist()
+    for value in xs:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise InputError("x", value, "must be a number of metres")
         if not (math.isfinite(as_real(value)) and 0 <= value <= vehicle.L):
