@@ -78,7 +78,7 @@ def test_plant_with_actuator_delays_each_force():
 
 
 def test_actuator_refuses_bad_models():
-    with pytest.raises(InputError, match="actuator_bandwidth"):
+    with pytest.raises(InputError, match="bandwidth_hz"):
         Actuator(bandwidth_hz=-1.0)
     with pytest.raises(InputError, match="stable"):
         Actuator(system=ct.tf([1.0], [1.0, -1.0]))

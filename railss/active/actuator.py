@@ -23,13 +23,31 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from decimal import Decimal
 from numbers import Real
 
 import numpy as np
 
 from ..errors import InputError
+from ..realvalue import finite_real
 
-__all__ = ["Actuator", "actuated_arrays", "actuated_realization", "as_actuator"]
+__all__ = [
+    "BANDWIDTH_MAX_HZ",
+    "BANDWIDTH_MIN_HZ",
+    "Actuator",
+    "actuated_arrays",
+    "actuated_realization",
+    "as_actuator",
+]
+
+
+BANDWIDTH_MIN_HZ = 1e-3
+"""Slowest actuator accepted, Hz: a lag of 159 s, far below the 0.4 Hz at which Wa·Wb starts."""
+
+BANDWIDTH_MAX_HZ = 1e5
+"""Fastest actuator accepted, Hz: 1000 times Wa·Wb's 100 Hz limit (an ideal one is None)."""
+
+_BANDS = f"{BANDWIDTH_MIN_HZ:g} to {BANDWIDTH_MAX_HZ:g}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,16 +57,24 @@ class Actuator:
     Parameters
     ----------
     bandwidth_hz : float, optional
-        The corner ``f_a`` of the first-order lag ``1/(1 + s/(2π f_a))``, Hz, > 0.
+        The corner ``f_a`` of the first-order lag ``1/(1 + s/(2π f_a))``, Hz,
+        from :data:`BANDWIDTH_MIN_HZ` = 1e-3 to :data:`BANDWIDTH_MAX_HZ` = 1e5
+        (slower forces hardly follow any command in the comfort band
+        0.4-100 Hz, faster ones are ideal there to 1e-6: give no actuator).
     system : control.StateSpace or control.TransferFunction, optional
-        A general model instead: continuous-time, SISO, proper, every pole in
-        ``Re s < 0`` (its DC gain is the static force per unit command).
+        A general model instead: continuous-time, SISO, proper, with finite
+        real coefficients and every pole ``s`` in the same range as the lag's
+        ``-2π f_a``: ``Re s <= -2π·1e-3`` rad/s (decays within 159 s) and
+        ``|s| <= 2π·1e5`` rad/s (its DC gain is the static force per unit
+        command).
 
     Raises
     ------
     InputError
-        For neither or both, a bandwidth that is not a finite number > 0, or
-        a system that is not a stable proper continuous-time SISO LTI system.
+        Naming ``bandwidth_hz`` or ``system``: for neither or both, a bandwidth
+        that is not a real number in the range above, or a system that is not
+        a proper continuous-time SISO LTI system with finite coefficients and
+        its poles in the range above.
     """
 
     bandwidth_hz: float | None = None
@@ -58,14 +84,13 @@ class Actuator:
 
     def __post_init__(self) -> None:
         if (self.bandwidth_hz is None) == (self.system is None):
-            raise InputError("actuator", self.bandwidth_hz, "give one of bandwidth_hz and system")
+            name = "bandwidth_hz" if self.system is None else "system"
+            raise InputError(name, self.bandwidth_hz, "give one of bandwidth_hz and system")
         if self.system is None:
-            f = self.bandwidth_hz
-            if isinstance(f, bool) or not isinstance(f, Real) or not 0 < f < math.inf:
-                raise InputError("actuator_bandwidth", f, "must be a finite number > 0, Hz")
-            w = 2 * math.pi * float(f)
+            f = _bandwidth(self.bandwidth_hz)
+            w = 2 * math.pi * f
             abcd = (np.array([[-w]]), np.array([[w]]), np.array([[1.0]]), np.zeros((1, 1)))
-            object.__setattr__(self, "bandwidth_hz", float(f))
+            object.__setattr__(self, "bandwidth_hz", f)
             object.__setattr__(self, "_tf", (np.array([1.0]), np.array([1.0 / w, 1.0])))
         else:
             abcd, tf = _system(self.system)
@@ -113,24 +138,96 @@ class Actuator:
         return f"LTI model, {self.n_states} states"
 
 
+def _bandwidth(value) -> float:
+    """The bandwidth as a float in the accepted range, Hz, else an InputError."""
+    rule = f"must be a real number from {_BANDS} Hz (for ideal actuators give none)"
+    try:
+        f = finite_real("bandwidth_hz", value, error=InputError)
+    except InputError:
+        raise InputError("bandwidth_hz", value, rule) from None
+    if not BANDWIDTH_MIN_HZ <= f <= BANDWIDTH_MAX_HZ:
+        raise InputError("bandwidth_hz", value, rule)
+    return f
+
+
+def _finite(arrays, sys) -> list:
+    """The arrays as real float arrays, else an InputError naming ``system``."""
+    out = []
+    for a in arrays:
+        a = np.asarray(a)
+        if a.dtype == object or np.iscomplexobj(a):
+            raise InputError("system", sys, "must have real coefficients")
+        a = a.astype(float)
+        if not np.all(np.isfinite(a)):
+            raise InputError("system", sys, "must have finite coefficients (no NaN or inf)")
+        out.append(a)
+    return out
+
+
+def _check_poles(poles, sys) -> None:
+    """Refuse poles outside the bandwidth range (see :class:`Actuator`)."""
+    w_min, w_max = 2 * math.pi * BANDWIDTH_MIN_HZ, 2 * math.pi * BANDWIDTH_MAX_HZ
+    if not np.all(np.isfinite(poles)):
+        raise InputError("system", sys, f"must have poles of at most {w_max:.6g} rad/s")
+    if len(poles) and np.max(poles.real) >= 0:
+        raise InputError("system", sys, "must be stable (every pole in Re s < 0)")
+    if len(poles) and np.max(poles.real) > -w_min:
+        raise InputError(
+            "system", sys, f"must have every pole s with Re s <= -{w_min:.6g} rad/s "
+            f"(2π·{BANDWIDTH_MIN_HZ:g} Hz: it decays within {1 / w_min:.3g} s)",
+        )  # fmt: skip
+    if len(poles) and np.max(np.abs(poles)) > w_max:
+        raise InputError(
+            "system", sys, f"must have every pole s with |s| <= {w_max:.6g} rad/s "
+            f"(2π·{BANDWIDTH_MAX_HZ:g} Hz; for ideal actuators give none)",
+        )  # fmt: skip
+
+
+def _roots(den: np.ndarray) -> np.ndarray:
+    """The roots of a polynomial with finite coefficients, inf where they overflow."""
+    if len(den) < 2:
+        return np.zeros(0)
+    try:
+        return np.roots(den)
+    except np.linalg.LinAlgError:  # the monic coefficients overflow
+        return np.full(1, np.inf)
+
+
 def _system(sys) -> tuple[tuple, tuple]:
     import control as ct
 
     if not isinstance(sys, ct.StateSpace | ct.TransferFunction):
-        raise InputError("actuator", type(sys).__name__, "must be a control.StateSpace or TF")
+        raise InputError("system", sys, "must be a control.StateSpace or TransferFunction")
     if sys.ninputs != 1 or sys.noutputs != 1 or sys.isdtime(strict=True):
-        raise InputError("actuator", sys.name, "must be a continuous-time SISO system")
-    tf = ct.tf(sys)
-    num = np.trim_zeros(np.atleast_1d(np.asarray(tf.num[0][0], dtype=float)), "f")
-    den = np.trim_zeros(np.atleast_1d(np.asarray(tf.den[0][0], dtype=float)), "f")
-    if len(num) > len(den):
-        raise InputError("actuator", sys.name, "must be proper")
-    ss = ct.ss(sys)
-    A, B, C, D = (np.asarray(getattr(ss, k), dtype=float) for k in "ABCD")
-    n = A.shape[0]
-    A, B, C, D = A.reshape(n, n), B.reshape(n, 1), C.reshape(1, n), D.reshape(1, 1)
-    if n and np.max(np.linalg.eigvals(A).real) >= 0:
-        raise InputError("actuator", sys.name, "must be stable (every pole in Re s < 0)")
+        raise InputError("system", sys, "must be a continuous-time SISO system")
+    # every coefficient finite before python-control converts the system (NaN hangs slycot)
+    with np.errstate(all="ignore"):
+        if isinstance(sys, ct.TransferFunction):
+            num, den = _finite((sys.num[0][0], sys.den[0][0]), sys)
+            num = np.trim_zeros(np.atleast_1d(num), "f")
+            den = np.trim_zeros(np.atleast_1d(den), "f")
+            if not len(den):
+                raise InputError("system", sys, "must have a nonzero denominator")
+            if len(num) > len(den):
+                raise InputError("system", sys, "must be proper")
+            _check_poles(_roots(den), sys)
+            ss = ct.ss(sys)
+        else:
+            _finite((sys.A, sys.B, sys.C, sys.D), sys)
+            ss = sys
+        A, B, C, D = _finite((getattr(ss, k) for k in "ABCD"), sys)
+        n = A.shape[0]
+        A, B, C, D = A.reshape(n, n), B.reshape(n, 1), C.reshape(1, n), D.reshape(1, 1)
+        try:
+            poles = np.linalg.eigvals(A)
+        except np.linalg.LinAlgError:
+            poles = np.full(1, np.inf)
+        _check_poles(poles, sys)
+        if isinstance(sys, ct.StateSpace):
+            tf = ct.tf(sys)
+            num, den = _finite((tf.num[0][0], tf.den[0][0]), sys)
+            num = np.trim_zeros(np.atleast_1d(num), "f")
+            den = np.trim_zeros(np.atleast_1d(den), "f")
     return (A, B, C, D), (num, den)
 
 
@@ -140,18 +237,28 @@ def as_actuator(actuator) -> Actuator | None:
     Parameters
     ----------
     actuator : None, float, Actuator or control LTI system
-        None for ideal actuators, a bandwidth in Hz for the first-order lag,
-        an Actuator, or a SISO system (the general model).
+        None for ideal actuators, a bandwidth in Hz for the first-order lag
+        (1e-3 to 1e5 Hz), an Actuator, or a SISO system (the general model,
+        its poles in the same range: see :class:`Actuator`).
 
     Returns
     -------
     Actuator or None
+
+    Raises
+    ------
+    InputError
+        Naming ``actuator``, for a value that :class:`Actuator` refuses.
     """
     if actuator is None or isinstance(actuator, Actuator):
         return actuator
-    if isinstance(actuator, Real) and not isinstance(actuator, bool):
-        return Actuator(bandwidth_hz=actuator)
-    return Actuator(system=actuator)
+    number = isinstance(actuator, Real | np.ndarray) and not isinstance(actuator, bool | np.bool_)
+    try:
+        if number or isinstance(actuator, Decimal):
+            return Actuator(bandwidth_hz=actuator)
+        return Actuator(system=actuator)
+    except InputError as exc:
+        raise InputError("actuator", actuator, exc.rule) from None
 
 
 def actuated_realization(K: tuple, actuator: Actuator | None) -> tuple:

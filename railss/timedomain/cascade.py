@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..covariance.spectral import SpectralModel
+from ..errors import InputError
 from ..standards.weighting import wab_abcd
 
 __all__ = [
@@ -104,12 +105,13 @@ def modal_cascade(sm: SpectralModel, phi: np.ndarray) -> ModalCascade:
     rw = (Cw @ Vw)[0] * np.linalg.solve(Vw, Bw)[:, 0]  # residues of Wa·Wb
     if np.any(Dw):  # pragma: no cover - Wa·Wb is strictly proper
         raise RuntimeError("Wa·Wb must be strictly proper")
-    gap = np.abs(lam[:, None] - mu[None, :]).min()
-    if gap < 1e-8 * max(np.abs(lam).max(), np.abs(mu).max()):  # pragma: no cover
-        raise RuntimeError("a vehicle pole coincides with a pole of Wa·Wb")
-    W_at_lam = np.array([np.sum(rw / (lv - mu)) for lv in lam])
+    b, c = _drop_coincident(lam, mu, b, c)
+    near = b.any(axis=1)  # the modes left
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.where(near[None, :], 1.0 / (mu[:, None] - lam[None, :]), 0.0)
+    W_at_lam = -(rw @ inv)
     # H_p(mu_w) per axle: c (mu - lam)^-1 b + phi D
-    H_at_mu = np.einsum("pv,wv,vj->pwj", c, 1.0 / (mu[:, None] - lam[None, :]), b)
+    H_at_mu = np.einsum("pv,wv,vj->pwj", c, inv, b)
     H_at_mu = H_at_mu + (phi @ D)[:, None, :]
     return ModalCascade(
         vehicle_poles=lam,
@@ -121,6 +123,39 @@ def modal_cascade(sm: SpectralModel, phi: np.ndarray) -> ModalCascade:
         vehicle_acc=c,
         direct=phi @ D,
     )
+
+
+COINCIDENCE = 1e-8
+"""Poles λ (vehicle) and μ (Wa·Wb) coincide when ``|λ − μ| < COINCIDENCE · max(|λ|, |μ|)``."""
+
+_SILENT = 1e-12  # a mode's share of the largest residue ||c_v|| ||b_v|| below which it is silent
+
+
+def _drop_coincident(lam, mu, b, c):
+    """``b``, ``c`` with the silent modes that coincide with a pole of Wa·Wb zeroed.
+
+    A mode the axles do not excite (or the points do not see), such as an
+    actuator that a zero gain leaves alone, adds nothing, whatever its pole;
+    an audible mode on a pole of Wa·Wb has no partial fractions, an InputError.
+    """
+    gap = np.abs(lam[:, None] - mu[None, :])
+    scale = np.maximum(np.abs(lam)[:, None], np.abs(mu)[None, :])
+    hit = np.flatnonzero(np.any(gap < COINCIDENCE * scale, axis=1))
+    if not len(hit):
+        return b, c
+    share = np.linalg.norm(c, axis=0) * np.linalg.norm(b, axis=1)
+    loud = hit[share[hit] > _SILENT * max(share.max(), 1e-300)]
+    if len(loud):
+        pole = lam[loud[0]]
+        raise InputError(
+            "vehicle", f"pole {pole.real:.6g}{pole.imag:+.6g}j",
+            f"coincides with a pole of the Wa·Wb weighting (to {COINCIDENCE:g} of its size), "
+            "which the modal time-domain cascade cannot resolve: change a parameter, the "
+            "controller or the actuator slightly",
+        )  # fmt: skip
+    b, c = b.copy(), c.copy()
+    b[hit], c[:, hit] = 0.0, 0.0
+    return b, c
 
 
 def _foh_filter(lam: complex, f: np.ndarray, h: float) -> np.ndarray:
