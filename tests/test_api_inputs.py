@@ -140,3 +140,31 @@ def test_acceleration_response_at_the_lowest_speed_has_a_valid_system_name():
     frd = railss.acceleration_response(speed_kmh=0.001, f_hz=[1.0, 2.0])
     assert frd.name == "railss_flexible_0p001kmh"
     assert railss.acceleration_response(f_hz=[1.0]).name == "railss_flexible_250kmh"
+
+
+def test_scheduled_controller_arguments_are_checked():
+    # a number for the controllers, arrays for the rule and the side, ints beyond a float
+    S = railss.ScheduledController
+    _refused(lambda: S((100.0, 200.0), 0), "controllers", "list of controllers")
+    _refused(lambda: S((100.0, 200.0), (K, K), rule=np.array([])), "rule", "nearest")
+    _refused(lambda: S((100.0, 200.0), (K, K), outside=np.array([])), "outside", "hold")
+    _refused(lambda: S((100.0, HUGE), (K, K)), "speeds_kmh", "finite numbers > 0")
+    schedule = S((100.0, 200.0), (K, K))
+    _refused(lambda: schedule.at(HUGE), "speed_kmh", "finite")
+    _refused(lambda: schedule.index(HUGE), "speed_kmh", "finite")
+    assert schedule.index(160.0) == 1  # nearest: 200 km/h (an accepted call, for contrast)
+
+
+def test_controller_files_name_their_arguments(tmp_path):
+    good = railss.write_controller(K, tmp_path / "k.json")
+    _refused(lambda: railss.write_controller(K, None), "path", "must be a path")
+    # a write that fails is an InputError under the path (a bare FileNotFoundError before)
+    _refused(lambda: railss.write_controller(K, "/proc/x.json"), "path", "cannot be written")
+    _refused(lambda: railss.write_controller(K, tmp_path / "c.json", option=[]), "option", "str")
+    _refused(lambda: railss.read_controller(good, vehicle=0), "vehicle", "Vehicle")
+    # a bytes path is a path (a TypeError once the file was written)
+    got = railss.write_controller(K, bytes(tmp_path / "b.json"))
+    assert got == tmp_path / "b.json"
+    assert railss.read_controller(got).D.tolist() == railss.read_controller(good).D.tolist()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b.json", "k.json"]
+    _refused(lambda: railss.read_modal_file(good, option=math.nan), "option", "str")

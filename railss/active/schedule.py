@@ -40,6 +40,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.output import write_atomic
+from ..realvalue import as_real
 from ..vehicle.params import Vehicle
 from .actuator import actuated_realization, as_actuator
 from .closedloop import controller_matrices as _realization
@@ -93,20 +94,26 @@ class ScheduledController:
     outside: str = "hold"
 
     def __post_init__(self) -> None:
-        speeds = list(np.atleast_1d(self.speeds_kmh).tolist())
+        try:
+            speeds = list(np.atleast_1d(self.speeds_kmh).tolist())
+        except (TypeError, ValueError):  # a ragged nesting
+            raise InputError("speeds_kmh", self.speeds_kmh, "must be a list of speeds") from None
         for v in speeds:
-            if isinstance(v, bool) or not isinstance(v, Real) or not 0 < v < math.inf:
+            if isinstance(v, bool) or not isinstance(v, Real) or not 0 < as_real(v) < math.inf:
                 raise InputError("speeds_kmh", v, "must be finite numbers > 0, km/h")
         if not speeds or any(b <= a for a, b in itertools.pairwise(speeds)):
             raise InputError("speeds_kmh", speeds, "must be one or more increasing speeds")
+        if not isinstance(self.controllers, Sequence) or isinstance(self.controllers, str):
+            rule = "must be a list of controllers, one per design speed"
+            raise InputError("controllers", self.controllers, rule)
         controllers = tuple(self.controllers)
         if len(controllers) != len(speeds):
             rule = f"must hold one controller per design speed ({len(speeds)})"
             raise InputError("controllers", len(controllers), rule)
         real = [_realization(K) for K in controllers]
-        if self.rule not in RULES:
+        if not isinstance(self.rule, str) or self.rule not in RULES:
             raise InputError("rule", self.rule, f"must be one of {', '.join(RULES)}")
-        if self.outside not in OUTSIDE:
+        if not isinstance(self.outside, str) or self.outside not in OUTSIDE:
             raise InputError("outside", self.outside, f"must be one of {', '.join(OUTSIDE)}")
         if self.rule == "linear" and any(r[0].shape[0] or r[4:] != real[0][4:] for r in real):
             rule = "needs static gains with the same signals (no states to interpolate)"
@@ -120,7 +127,7 @@ class ScheduledController:
 
     def _check(self, v: float) -> float:
         lo, hi = self.speeds_kmh[0], self.speeds_kmh[-1]
-        if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v):
+        if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(as_real(v)):
             raise InputError("speed_kmh", v, "must be a finite number, km/h")
         if self.outside == "refuse" and not lo <= v <= hi:
             rule = f"must lie in the scheduled range {lo:g} to {hi:g} km/h (outside='refuse')"
@@ -217,17 +224,21 @@ def write_controller(controller, path: str | os.PathLike, *, option: str | None 
     path : str or os.PathLike
         The JSON file, written whole or not at all.
     option : str, optional
-        The option an OSError is reported under.
+        The name errors about ``path`` give (``--out`` on the command line);
+        ``path`` by default.  A file that cannot be written (an
+        :class:`OSError`) is an :class:`~railss.errors.InputError` under it.
 
     Returns
     -------
     pathlib.Path
     """
+    if option is not None and not isinstance(option, str):
+        raise InputError("option", option, "must be the name errors about path give (a str)")
     if isinstance(controller, ScheduledController):
         data = controller.to_dict()
     else:
         data = _entry(_realization(controller))
-    return write_atomic(path, json.dumps(data, indent=1) + "\n", option=option)
+    return write_atomic(path, json.dumps(data, indent=1) + "\n", option=option or "path")
 
 
 def read_controller(
@@ -253,6 +264,8 @@ def read_controller(
         For a file of neither format, naming the option, the file and the
         entry.
     """
+    if vehicle is not None and not isinstance(vehicle, Vehicle):
+        raise InputError("vehicle", vehicle, "must be a railss.Vehicle")
     data = read_json(path, option)
     where = os.fsdecode(path)
     if not (isinstance(data, dict) and "schedule" in data):

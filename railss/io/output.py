@@ -174,7 +174,7 @@ def check_output_file(path: str | os.PathLike, option: str = "path") -> Path:
     problem, _ = _file_problem(text)
     if problem:
         raise OutputPathError(option, text, problem)
-    return Path(path)
+    return Path(text)
 
 
 def _new_mode(bits: int) -> int:
@@ -206,8 +206,7 @@ def atomic_path(path: str | os.PathLike, *, option: str = "path") -> Iterator[Pa
         The temporary file to write.
 
     """
-    check_output_file(path, option)
-    path = Path(path)
+    path = check_output_file(path, option)
     _, st = _file_problem(path)
     prefix = f".{path.name[:_PREFIX_CHARS]}."
     tmp = None
@@ -246,6 +245,7 @@ def write_atomic(path: str | os.PathLike, data: str | bytes, *, option: str | No
         ``path``.
     """
     mode = "wb" if isinstance(data, bytes) else "w"
+    path = check_output_file(path, option or "path")  # a Path, also for a bytes path
     guard = output_errors(option, path) if option else contextlib.nullcontext()
     with (
         guard,

@@ -434,6 +434,8 @@ def read_modal_file(path: str | os.PathLike, *, option: str = "--modes") -> Moda
         An unreadable file, bad TOML, an unknown key, or a bad mode: the
         message names ``option``, the mode and the key (``mode 2: shape``).
     """
+    if not isinstance(option, str):
+        raise InputError("option", option, "must be the name errors about the file give (a str)")
     text = read_input(path, option=option, what="modal file")
     try:
         data = tomllib.loads(text)
