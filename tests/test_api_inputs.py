@@ -81,6 +81,67 @@ CASES = {
         "whole number",
     ),
     "plant n_bending=nan": (lambda: railss.plant(n_bending=math.nan), "n_bending", "whole"),
+    "comfort index 0-d array": (lambda: railss.comfort(index=np.array(250.0)), "index", "list"),
+    "comfort gradient 0-d array": (
+        lambda: railss.comfort(gradient=np.array(250.0)),
+        "gradient",
+        "list of them",
+    ),
+    "comfort gradient array": (lambda: railss.comfort(gradient=np.array([])), "gradient", "list"),
+    "comfort controller_gradient array": (
+        lambda: railss.comfort(controller=K, controller_gradient=np.array([])),
+        "controller_gradient",
+        "mapping",
+    ),
+    "comfort_profile n_points huge": (
+        lambda: railss.comfort_profile(n_points=HUGE),
+        "n_points",
+        "3 to 1000000",
+    ),
+    "simulate duration huge": (lambda: railss.simulate(duration=HUGE), "duration", "finite"),
+    "simulate sample_rate huge": (
+        lambda: railss.simulate(duration=20.0, sample_rate=HUGE),
+        "sample_rate",
+        "finite",
+    ),
+    "design_plant full_state array": (
+        lambda: railss.design_plant(full_state=np.array([])),
+        "full_state",
+        "True or False",
+    ),
+    "optimize bounds huge": (
+        lambda: railss.optimize(params={"c_zc": (1e4, HUGE)}, speeds_kmh=[250.0], max_iter=2),
+        "c_zc",
+        "finite",
+    ),
+    "optimize region array": (
+        lambda: railss.optimize(
+            params={"c_zc": (1e4, 3e4)}, speeds_kmh=[250.0], region=np.array([])
+        ),
+        "region",
+        "one of",
+    ),
+    "optimize objective array": (
+        lambda: railss.optimize(
+            params={"c_zc": (1e4, 3e4)}, speeds_kmh=[250.0], objective=np.array([])
+        ),
+        "objective",
+        "one of",
+    ),
+    "tune region array": (
+        lambda: railss.tune(
+            railss.BandPassSkyhook(),
+            speeds_kmh=[250.0],
+            force_rms_target=2e3,
+            region=np.array([]),
+        ),
+        "region",
+        "one of",
+    ),
+    "sweep axes 0-d array": (lambda: railss.sweep(np.array(250.0)), "axes", "mapping"),
+    "sweep at 0-d array": (lambda: railss.sweep(None, at=np.array(250.0)), "at", "point"),
+    "sweep method array": (lambda: railss.sweep(None, method=np.array([])), "method", "one of"),
+    "sweep n_profile huge": (lambda: railss.sweep(None, n_profile=HUGE), "n_profile", "1000000"),
     "modal_analysis n_bending huge": (
         lambda: railss.modal_analysis(n_bending=HUGE),
         "n_bending",
@@ -168,3 +229,19 @@ def test_controller_files_name_their_arguments(tmp_path):
     assert railss.read_controller(got).D.tolist() == railss.read_controller(good).D.tolist()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["b.json", "k.json"]
     _refused(lambda: railss.read_modal_file(good, option=math.nan), "option", "str")
+
+
+def test_a_feedback_too_stiff_for_the_gradient_is_an_error_not_nan():
+    # skyhook(1e12) at the three points: rounding leaves a variance <= 0 in the exact-gradient
+    # route, whose sqrt gave NaN (a RuntimeWarning) as the optimiser's objective
+    from railss.errors import InputError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError) as info:
+            railss.optimize(
+                params={"c_zc": (1e4, 3e4)}, speeds_kmh=[250.0], max_iter=2, progress=False,
+                controller=skyhook(1e12), region="points",
+            )  # fmt: skip
+    assert info.value.name == "controller"
+    assert "no variance at 250 km/h" in info.value.rule

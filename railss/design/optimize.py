@@ -29,6 +29,7 @@ import numpy as np
 from ..errors import InputError
 from ..model.sensitivity import REFUSED
 from ..progress import progress_bar
+from ..realvalue import as_real
 from ..ride.comfort_profile import comfort_profile
 from ..standards.indices import check_index
 from ..track.spectra import as_speeds
@@ -115,7 +116,7 @@ def _check_params(vehicle: Vehicle, params) -> tuple[tuple[str, ...], np.ndarray
             )
             raise InputError("params", name, why)
         try:
-            a, b = (float(x) for x in bounds)
+            a, b = (as_real(x) for x in bounds)
         except (TypeError, ValueError):
             raise InputError(name, bounds, "bounds must be two numbers (lo, hi)") from None
         if not (math.isfinite(a) and math.isfinite(b) and a < b):
@@ -246,10 +247,10 @@ def optimize(
     speeds = as_speeds(speeds_kmh)
     if not speeds:
         raise InputError("speeds_kmh", speeds_kmh, "must give at least one speed")
-    if region not in REGIONS:
+    if not isinstance(region, str) or region not in REGIONS:
         raise InputError("region", region, f"must be one of {', '.join(REGIONS)}")
     at = check_at(vehicle, at, region)
-    if objective not in OBJECTIVES:
+    if not isinstance(objective, str) or objective not in OBJECTIVES:
         raise InputError("objective", objective, f"must be one of {', '.join(OBJECTIVES)}")
     tracks = tuple(track) if isinstance(track, list | tuple) else (track,)
     if not tracks:

@@ -390,6 +390,8 @@ def design_plant_matrices(
         D = [np.hstack([d[:, :1], np.zeros((d.shape[0], ny)), d[:, 1:]]) for d in D]
         D[2][:, 1 : 1 + ny] = np.diag(sigma)
         inputs = ("w", *(f"n_{y}" for y in pl.outputs), *forces)
+    if not isinstance(full_state, bool | np.bool_):
+        raise InputError("full_state", full_state, "must be True or False")
     if full_state:
         C, D = [np.eye(N), *C], [np.zeros((N, len(inputs))), *D]
         outputs = (*states, *outputs)

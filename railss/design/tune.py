@@ -158,7 +158,7 @@ def tune(
     speeds = as_speeds(speeds_kmh)
     if not speeds:
         raise InputError("speeds_kmh", speeds_kmh, "must give at least one speed")
-    if region not in _REGIONS:
+    if not isinstance(region, str) or region not in _REGIONS:
         raise InputError("region", region, f"must be one of {', '.join(_REGIONS)}")
     at = check_at(vehicle, at, region)
     tracks = tuple(track) if isinstance(track, list | tuple) else (track,)

@@ -150,6 +150,22 @@ def _solve(ch, offsets, V, track, standard, P=None, full=False):
     return Sf, dSf
 
 
+def _check_positive(var: np.ndarray, speeds_kmh, controller) -> None:
+    """A variance at a point that rounding made zero or negative has no gradient: an error."""
+    bad = ~(var > 0)
+    if bad.any():
+        v = float(np.asarray(speeds_kmh, dtype=float)[np.argmax(bad.any(axis=1))])
+        rule = (
+            f"leaves a weighted acceleration with no variance at {v:g} km/h (zero or below, "
+            "by rounding): its N_MV has no gradient there"
+        )
+        if controller is not None:
+            raise InputError(
+                "controller", "the loop", rule + "; a feedback this strong is too stiff"
+            )
+        raise InputError("vehicle", "parameters", rule)
+
+
 def design_evaluation(
     vehicle: Vehicle,
     model: str,
@@ -236,6 +252,7 @@ def design_evaluation(
             dvar[w] = dS.reshape(dS.shape[0], len(V), S.shape[1] * S.shape[2]) @ form
         else:  # the variances at the points alone
             var[w], dvar[w] = _solve(acc, offsets, V, track, w, P=phi)
+        _check_positive(var[w], speeds_kmh, controller)
     sigma = np.sqrt(var[standard])
     N, dN = _K_NMV * sigma, _K_NMV * dvar[standard] / (2 * sigma)
     index, d_index = {}, {}

@@ -31,7 +31,7 @@ same method, exactly.  The result objects are in :mod:`railss.ride.comfort_resul
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -337,6 +337,11 @@ def comfort(
     for name, flag in (("suspension", suspension), ("profile", profile)):
         if not isinstance(flag, bool | np.bool_):
             raise InputError(name, flag, "must be True or False")
+    if isinstance(gradient, np.ndarray):
+        raise InputError("gradient", gradient, "must be a parameter name or a list of them")
+    if controller_gradient is not None and not isinstance(controller_gradient, Mapping):
+        rule = "must be a mapping of names to four arrays (dA_k, dB_k, dC_k, dD_k)"
+        raise InputError("controller_gradient", controller_gradient, rule)
     points = carbody_points(vehicle, at, x)
     spec = track_spectrum(track)
     A = track_A(spec)  # NaN for a spectrum of another form

@@ -17,6 +17,7 @@ from ..active.schedule import controller_at
 from ..covariance.profile import variance_max
 from ..errors import InputError
 from ..model.prepared import PreparedModel, prepare
+from ..realvalue import as_real
 from ..standards.indices import INDICES
 from ..standards.weighting import check_standard
 from ..track.spectra import check_speed
@@ -132,7 +133,7 @@ def _check_n_points(n_points) -> int:
     if (
         isinstance(n_points, bool)
         or not isinstance(n_points, numbers.Real)
-        or not math.isfinite(n_points)
+        or not math.isfinite(as_real(n_points))
         or int(n_points) != n_points
         or not 3 <= n_points <= 1_000_000
     ):

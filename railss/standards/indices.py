@@ -261,8 +261,10 @@ def check_indices(names: str | Iterable[str]) -> tuple[str, ...]:
     """
     if isinstance(names, str):
         items = names.split(",")
-    elif isinstance(names, Iterable) and not isinstance(names, Mapping | bytes):
+    elif isinstance(names, Iterable) and not isinstance(names, Mapping | bytes | np.ndarray):
         items = list(names)
+    elif isinstance(names, np.ndarray) and names.ndim == 1:
+        items = names.tolist()
     else:
         raise InputError("index", names, f"must be one of {', '.join(INDICES)} or a list of them")
     out = tuple(dict.fromkeys(check_index(n) for n in items))

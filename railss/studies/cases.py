@@ -77,6 +77,11 @@ def real_number(name: str, value: object) -> float:
 _AXES_RULE = "must be a mapping of names to values or a sequence of (name, values) pairs"
 
 
+def _is_0d(value: object) -> bool:
+    """A 0-d array: iterable by its type, yet no sequence."""
+    return isinstance(value, np.ndarray) and value.ndim == 0
+
+
 def axis_items(axes: object) -> list:
     """The items of an ``axes`` argument, unchecked: ``[(name, values), ...]``.
 
@@ -100,7 +105,7 @@ def axis_items(axes: object) -> list:
         return []
     if isinstance(axes, Mapping):
         return list(axes.items())
-    if isinstance(axes, str | bytes) or not isinstance(axes, Iterable):
+    if isinstance(axes, str | bytes) or not isinstance(axes, Iterable) or _is_0d(axes):
         raise InputError("axes", axes, _AXES_RULE)
     return list(axes)
 

@@ -29,7 +29,7 @@ from ..track.standard import TrackSpectrum
 from ..vehicle.argument import as_vehicle
 from ..vehicle.carbody import POINT_NAMES, carbody_points
 from ..vehicle.params import Vehicle
-from .cases import CaseTable, _vehicles, real_number
+from .cases import CaseTable, _is_0d, _vehicles, real_number
 from .result import SweepResult
 
 __all__ = ["BATCH", "DEFAULT_PROFILE_POINTS", "Study", "resolve_index"]
@@ -125,15 +125,16 @@ class Study:
             isinstance(n_profile, bool)
             or not isinstance(n_profile, int)
             or n_profile in (1, 2)
-            or n_profile < 0
+            or not 0 <= n_profile <= 1_000_000
         ):
-            raise InputError("n_profile", n_profile, "must be None, 0 or a whole number >= 3")
+            rule = "must be None, 0 or a whole number from 3 to 1000000"
+            raise InputError("n_profile", n_profile, rule)
         at, x = self.at, self.x
-        if at is not None and not isinstance(at, Iterable):  # not a name nor a list of them
+        if at is not None and (not isinstance(at, Iterable) or _is_0d(at)):  # no list
             carbody_points(vehicle, at, None)  # refused as by comfort
         at = None if at is None else ((at,) if isinstance(at, str) else tuple(at))
         x = None if x is None else tuple(real_number("x", v) for v in np.atleast_1d(x).tolist())
-        if self.method not in METHODS:
+        if not isinstance(self.method, str) or self.method not in METHODS:
             raise InputError("method", self.method, f"must be one of {', '.join(METHODS)}")
         index, duration = resolve_index(self.index, self.duration)
         fields = {

@@ -155,7 +155,8 @@ def sweep(
     axes = axis_items(axes)  # read twice: for the grid and for the swept names
     raw = [a[0] for a in axes if _pair(a) and isinstance(a[0], str)]
     if not any(ALIASES.get(n, n) == "track_A" for n in raw):  # one track for every case
-        method = "integral" if track.method == "integral" and method in METHODS else method
+        integral = track.method == "integral" and isinstance(method, str) and method in METHODS
+        method = "integral" if integral else method
         study = replace(study, method=method, track=track)
     full_axes = grid_axes(axes, speeds_kmh=speeds_kmh, track=track)
     table = CaseTable.from_axes(full_axes)

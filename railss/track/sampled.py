@@ -18,6 +18,7 @@ from numbers import Integral, Real
 import numpy as np
 
 from ..errors import InputError
+from ..realvalue import as_real
 from ..vehicle.params import Vehicle
 from .excitation import axle_offsets, shaping_factor, track_A
 from .measured import MeasuredTrack
@@ -79,7 +80,7 @@ def check_positive(name: str, value, unit: str) -> float:
     float
         ``value``.
     """
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(as_real(value)):
         raise InputError(name, value, f"must be a finite number of {unit}")
     if value <= 0:
         raise InputError(name, value, f"must be > 0 {unit}")
