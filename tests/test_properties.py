@@ -369,6 +369,9 @@ def _judge(argv, code, out, err, caught, before, after):
 def _names_culprit(argv: list[str], line: str) -> bool:
     """Whether an error line names an option, a parameter or the parameter file given."""
     files = [argv[i + 1] for i, w in enumerate(argv[:-1]) if w == "--params" and argv[i + 1]]
+    extra = line.partition("unrecognized arguments: ")[2]
+    if extra and all(word in argv for word in extra.split(" ")):
+        return True  # the words given too many ('--speed x -inf': -inf has no option to go to)
     if line.startswith(f"railss {argv[0]}: ") or " = " not in line:
         # argparse ("argument --x: expected one argument") or a file error ("f.toml: ...")
         return any(o in line for o in {*OPTIONS, *METAVARS}) or any(f"{f}:" in line for f in files)
