@@ -41,7 +41,8 @@ def fork_available() -> bool:
 def _worker_signals() -> None:
     """In a worker: SIGINT and SIGHUP are the parent's to handle; SIGTERM ends it at once."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    if hasattr(signal, "SIGHUP"):  # POSIX, as fork itself
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 

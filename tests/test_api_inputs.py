@@ -65,7 +65,7 @@ CASES = {
         "suspension",
         "True or False",
     ),
-    "comfort profile=1": (lambda: railss.comfort(profile=1), "profile", "True or False"),
+    "comfort profile=2": (lambda: railss.comfort(profile=2), "profile", "True or False"),
     "comfort track huge": (lambda: railss.comfort(track=HUGE), "track_A", "from 1e-300 to 1"),
     "comfort x huge": (lambda: railss.comfort(x=HUGE), "x", "0 <= x <= L"),
     "comfort x ragged": (lambda: railss.comfort(x=[1.0, [2.0, 3.0]]), "x", "number of metres"),
@@ -87,7 +87,7 @@ CASES = {
         "gradient",
         "list of them",
     ),
-    "comfort gradient array": (lambda: railss.comfort(gradient=np.array([])), "gradient", "list"),
+    "comfort gradient array": (lambda: railss.comfort(gradient=np.array([])), "gradient", "one"),
     "comfort controller_gradient array": (
         lambda: railss.comfort(controller=K, controller_gradient=np.array([])),
         "controller_gradient",
@@ -189,7 +189,7 @@ def test_the_spectrum_refuses_a_speed_whose_axle_delays_need_too_many_panels(tmp
     err = _refused(lambda: comfort_spectrum(V, 0.001), "speed", "at least 0.233 km/h")
     assert err.value == pytest.approx(0.001)
     out = tmp_path / "rep"
-    _refused(lambda: railss.write_report(out, speeds_kmh=[0.001], progress=False), "speed", "")
+    _refused(lambda: railss.write_report(out, speeds_kmh=[0.001], progress=False), "speeds_kmh", "")
     assert list(tmp_path.iterdir()) == []  # nothing left of the report begun
     spec = comfort_spectrum(V, 0.25)  # just above: computed, finite
     assert np.all(np.isfinite(spec.variance))
@@ -245,3 +245,54 @@ def test_a_feedback_too_stiff_for_the_gradient_is_an_error_not_nan():
             )  # fmt: skip
     assert info.value.name == "controller"
     assert "no variance at 250 km/h" in info.value.rule
+
+
+def test_values_of_other_real_and_array_types_are_taken_as_the_plain_ones():
+    # comfort took x as int or float only (sweep and optimize took Fraction), gradient names
+    # as a list only (index took an array), the flags as bools only (0 and 1 worked before)
+    from fractions import Fraction
+
+    plain = railss.comfort(None, 200.0, models="rigid", x=[3.7], gradient=["c_zc"])
+    other = railss.comfort(
+        None, 200.0, models="rigid", x=[Fraction(37, 10)], gradient=np.array(["c_zc"])
+    )
+    assert other.rows[0].point == plain.rows[0].point == "x=3.7"
+    assert other.rows[0].gradient == plain.rows[0].gradient
+    assert len(railss.comfort(None, 200.0, suspension=1, profile=0).rows) == 3
+
+
+def test_the_report_refuses_a_speed_below_the_spectrum_before_any_work(tmp_path):
+    import time
+
+    start = time.process_time()
+    err = _refused(
+        lambda: railss.write_report(tmp_path / "rep", speeds_kmh=[250.0, 0.1], progress=False),
+        "speeds_kmh",
+        "at least 0.233 km/h",
+    )
+    assert err.value == 0.1
+    assert time.process_time() - start < 1.0  # the modes, tables and curves not computed
+
+
+@pytest.mark.parametrize(
+    ("argv", "line"),
+    [
+        (["report", "--speed", "0.1", "--out", "rep"], "--speed = 0.1: must be at least 0.233"),
+        (
+            ["optimize", "--param", "c_zc:10000:60000", "--speed", "200", "--max-iter", "20000"],
+            "--max-iter = 20000: must be an integer from 1 to 10000",
+        ),
+    ],
+)
+def test_the_command_line_names_its_option_for_the_new_rules(argv, line, capsys, tmp_path):
+    # the library's names (speed, max_iter) came through before
+    from railss.cli.main import main
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(tmp_path)
+        assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.startswith(f"railss: error: {line}")
+    assert err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []

@@ -442,3 +442,87 @@ def test_a_signal_to_the_process_waits_for_the_rename_whatever_thread_takes_it(t
         seen.append("interrupted")
     thread.join()
     assert seen == ["block finished", "interrupted"]
+
+
+def test_every_signal_noted_in_the_held_block_takes_effect_after_it():
+    # SIGINT and SIGALRM both noted: the KeyboardInterrupt came and the alarm was lost, when the
+    # signals were sent again after the mask was restored (the first raised inside the sending)
+    import os
+    import signal
+    import threading
+    import time
+
+    from railss.io.held import signals_held
+
+    rang, ready = [], threading.Event()
+
+    def other():
+        ready.wait()
+        os.kill(os.getpid(), signal.SIGINT)
+        os.kill(os.getpid(), signal.SIGALRM)
+
+    old = signal.signal(signal.SIGALRM, lambda signum, frame: rang.append(signum))
+    thread = threading.Thread(target=other)
+    thread.start()
+    try:
+
+        def block():
+            with signals_held():
+                ready.set()
+                time.sleep(0.2)  # both arrive meanwhile, taken by the other thread
+
+        with pytest.raises(KeyboardInterrupt):
+            block()
+        for _ in range(100):  # the second one's handler runs at the next check
+            if rang:
+                break
+            time.sleep(0.001)
+    finally:
+        thread.join()
+        signal.signal(signal.SIGALRM, old)
+    assert rang == [signal.SIGALRM]
+
+
+def test_a_handler_that_raises_while_the_handlers_are_put_back_leaves_no_signal_blocked():
+    # signal.signal runs the handlers of signals that came meanwhile, and one may raise: the
+    # rest of the clean-up was skipped, leaving SIGINT ... SIGALRM blocked for good
+    import signal
+    from unittest import mock
+
+    from railss.io import held
+
+    class Raised(Exception):
+        pass
+
+    real, calls = signal.signal, []
+
+    def putting_back(sig, handler):
+        calls.append(sig)
+        if len(calls) == len(held._HELD) + 1:  # the first handler put back
+            raise Raised
+        return real(sig, handler)
+
+    before = {sig: signal.getsignal(sig) for sig in held._HELD}
+    with (
+        pytest.raises(Raised),
+        mock.patch.object(held.signal, "signal", putting_back),
+        held.signals_held(),
+    ):
+        pass
+    assert not set(signal.pthread_sigmask(signal.SIG_BLOCK, [])) & set(held._HELD)
+    assert {sig: signal.getsignal(sig) for sig in held._HELD} == before
+
+
+def test_railss_imports_where_the_platform_has_no_sighup_nor_sigalrm():
+    # Windows has neither: reading them at import time broke `import railss.cli.main`
+    script = (
+        "import signal\n"
+        "del signal.SIGHUP, signal.SIGALRM\n"
+        "import railss.cli.main, railss.io.held, railss.forkpool\n"
+        "print(sorted(s.name for s in railss.io.held._HELD))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["['SIGINT',", "'SIGTERM']"]

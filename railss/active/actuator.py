@@ -84,8 +84,9 @@ class Actuator:
 
     def __post_init__(self) -> None:
         if (self.bandwidth_hz is None) == (self.system is None):
-            name = "bandwidth_hz" if self.system is None else "system"
-            raise InputError(name, self.bandwidth_hz, "give one of bandwidth_hz and system")
+            given = {"bandwidth_hz": self.bandwidth_hz, "system": self.system}
+            rule = "give one of bandwidth_hz and system"
+            raise InputError("bandwidth_hz" if self.system is None else "system", given, rule)
         if self.system is None:
             f = _bandwidth(self.bandwidth_hz)
             w = 2 * math.pi * f

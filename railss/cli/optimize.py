@@ -22,6 +22,7 @@ HELP = "tune suspension parameters for the lowest worst comfort index over a ran
 
 _OPTIONS = {
     "params": "--param",
+    "max_iter": "--max-iter",
     "speeds_kmh": "--speed",
     "region": "--region",
     "at": "--at",

@@ -46,7 +46,9 @@ def run(args: argparse.Namespace) -> int:
     name = None
     if K is not None:  # the page names it as the header does
         name = prov.header().rpartition("controller ")[2]
-    with option_names({"speeds_kmh": "--speed", "controller": option or "--controller"}):
+    with option_names(
+        {"speeds_kmh": "--speed", "speed": "--speed", "controller": option or "--controller"}
+    ):
         out = write_report(args.out, vehicle, speeds, track=track, controller=K,
                            controller_name=name)  # fmt: skip
     prov.print(f"wrote {out / 'index.html'}")

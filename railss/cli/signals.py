@@ -42,11 +42,13 @@ class Terminated(KeyboardInterrupt):
 class HungUp(KeyboardInterrupt):
     """Raised in the main thread when the process receives SIGHUP (its terminal closed)."""
 
-    signum = signal.SIGHUP
+    signum = getattr(signal, "SIGHUP", 1)
 
 
-_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-"""The signals that end a run through the clean-up."""
+_SIGNALS = tuple(
+    getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
+)
+"""The signals that end a run through the clean-up (those the platform has)."""
 
 _RAISED: list[KeyboardInterrupt] = []  # the interruption once the handler has raised it
 
@@ -75,7 +77,7 @@ def _handler(signum: int, frame) -> None:
         signal.signal(sig, _ignore)
     if signum == signal.SIGTERM:
         exc: KeyboardInterrupt = Terminated("terminated")
-    elif signum == signal.SIGHUP:
+    elif signum == HungUp.signum:
         exc = HungUp("hung up")
     else:
         exc = KeyboardInterrupt()

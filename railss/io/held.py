@@ -17,8 +17,13 @@ from collections.abc import Iterator
 __all__ = ["signals_held"]
 
 
-_HELD = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGALRM)
-"""The signals :func:`signals_held` holds."""
+_NAMES = ("SIGINT", "SIGTERM", "SIGHUP", "SIGALRM")
+_HELD = tuple(getattr(signal, name) for name in _NAMES if hasattr(signal, name))
+"""The signals :func:`signals_held` holds (those the platform has)."""
+
+_RETRIES = 3
+"""Attempts to put a handler back: :func:`signal.signal` first runs the handlers of signals
+that came meanwhile, and one of them may raise."""
 
 
 def _hold(pending: list[int]):
@@ -40,9 +45,12 @@ def signals_held() -> Iterator[None]:
     process (``kill``) reaches any thread that does not block it (a BLAS or
     progress-bar thread), and Python then runs its handler in the main thread
     at once.  In the main thread the block therefore also puts a handler in
-    place that only notes each signal, and on leaving restores the handlers
-    and sends the noted signals again, to this thread, so that they take
-    effect then.
+    place that only notes each signal.  On leaving it puts the handlers back,
+    sends the noted signals again to this thread while they are still blocked,
+    and then restores the mask, which delivers every pending signal, each to its
+    own handler, in turn.  The mask is restored whatever happens on the way (a
+    handler that raises while another is put back), and that exception comes
+    out once it is.
     """
     try:
         old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
@@ -60,8 +68,32 @@ def signals_held() -> Iterator[None]:
                     handlers[sig] = signal.signal(sig, hold)
         yield
     finally:
+        error = _restore(handlers, pending, old_mask)
+        if error is not None:
+            raise error
+
+
+def _restore(handlers: dict, pending: list[int], old_mask) -> BaseException | None:
+    """Put the handlers back, send the noted signals again, restore the mask (always).
+
+    Returns
+    -------
+    BaseException or None
+        The first exception a handler raised on the way, for the caller to raise.
+    """
+    error = None
+    try:
         for sig, handler in handlers.items():
-            signal.signal(sig, handler)
-        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
-        for sig in dict.fromkeys(pending):  # each once, in the order they came
+            for _ in range(_RETRIES):
+                try:
+                    signal.signal(sig, handler)
+                    break
+                except BaseException as exc:  # a handler of a signal that came meanwhile
+                    error = error or exc
+        for sig in dict.fromkeys(pending):  # each once: pending in this thread until unmasked
             signal.pthread_kill(threading.get_ident(), sig)
+    except BaseException as exc:  # pragma: no cover - a handler raising while they are sent
+        error = error or exc
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)  # delivers them, handlers in turn
+    return error

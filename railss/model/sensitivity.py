@@ -207,6 +207,8 @@ def check_parameters(names: str | Iterable[str] | None) -> tuple[str, ...]:
         return ()
     if isinstance(names, str):
         names = [n.strip() for n in names.split(",") if n.strip()]
+    elif isinstance(names, np.ndarray) and names.ndim == 1:
+        names = names.tolist()
     elif not isinstance(names, Iterable) or isinstance(names, Mapping | bytes | np.ndarray):
         raise InputError("gradient", names, "must be a parameter name or a list of them")
     out = []

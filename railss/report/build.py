@@ -47,6 +47,7 @@ from ..ride.frequency import (
     track_spectrum,
     weighting_response,
 )
+from ..ride.spectrum import check_spectrum_speed
 from ..track.excitation import track_A
 from ..track.spectra import as_speeds
 from ..track.standard import track_spectrum as resolve_track
@@ -184,6 +185,8 @@ def compute_report(
     """
     vehicle = as_vehicle(vehicle)
     speeds = _speeds(speeds_kmh)
+    for v in speeds:  # the band breakdown's spectrum, before any work
+        check_spectrum_speed(vehicle, v, "speeds_kmh")
     A = resolve_track(track)
     if curve_speeds_kmh is None:
         top = max(300.0, *speeds)

@@ -46,6 +46,7 @@ from ..engine import Engine
 from ..errors import InputError
 from ..model.eom import carbody_points, resolve_models
 from ..model.prepared import PreparedModel, prepare
+from ..model.sensitivity import check_parameters
 from ..standards.indices import INDICES, _check_duration, check_indices
 from ..standards.weighting import check_standard
 from ..track.excitation import track_A
@@ -335,10 +336,10 @@ def comfort(
     models = resolve_models(models)
     speeds = as_speeds(250.0 if speeds_kmh is None else speeds_kmh)
     for name, flag in (("suspension", suspension), ("profile", profile)):
-        if not isinstance(flag, bool | np.bool_):
+        if not isinstance(flag, bool | np.bool_ | int | np.integer) or flag not in (0, 1):
             raise InputError(name, flag, "must be True or False")
-    if isinstance(gradient, np.ndarray):
-        raise InputError("gradient", gradient, "must be a parameter name or a list of them")
+    if isinstance(gradient, np.ndarray):  # checked once, as a list (no truth value)
+        gradient = check_parameters(gradient)
     if controller_gradient is not None and not isinstance(controller_gradient, Mapping):
         rule = "must be a mapping of names to four arrays (dA_k, dB_k, dC_k, dD_k)"
         raise InputError("controller_gradient", controller_gradient, rule)

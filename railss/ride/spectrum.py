@@ -37,7 +37,9 @@ from .frequency import _frequencies, _points, _spectral, _speed, filtered_accele
 
 __all__ = [
     "ComfortSpectrum",
+    "check_spectrum_speed",
     "comfort_spectrum",
+    "lowest_speed_kmh",
     "weighted_psd",
 ]
 
@@ -47,9 +49,51 @@ _MAX_DELAY_PANELS = 100_000
 """The most panels the axle delays may ask for: 2 F span, span = 2 (a_c + a_b) / V.
 
 Their number grows as 1/V (23 000 at 1 km/h for Table 1, 23 million at 1 m/h, with
-work arrays of 55 GiB), so the spectrum takes speeds from 300 (a_c + a_b) / 100 000
-m/s on: 0.23 km/h for Table 1.
+work arrays of 55 GiB), so the spectrum takes speeds from 600 (a_c + a_b) / 100 000
+m/s on (:func:`lowest_speed_kmh`): 0.233 km/h for Table 1.
 """
+
+
+def lowest_speed_kmh(vehicle: Vehicle) -> float:
+    """The lowest speed of the spectrum and its bands, km/h (:data:`_MAX_DELAY_PANELS`).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+
+    Returns
+    -------
+    float
+        ``4 F (a_c + a_b) / 100 000`` m/s in km/h, F = 150 Hz: 0.233 km/h for Table 1.
+    """
+    return 2 * _F_DELAY_HZ * 2 * (vehicle.a_c + vehicle.a_b) / _MAX_DELAY_PANELS * 3.6
+
+
+def check_spectrum_speed(vehicle: Vehicle, speed_kmh: float, name: str = "speed") -> None:
+    """Refuse a speed below :func:`lowest_speed_kmh`, naming ``name``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    speed_kmh : float
+        A checked speed, km/h.
+    name : str
+        The argument named by the error.
+
+    Raises
+    ------
+    InputError
+        ``must be at least ... km/h for the spectrum of this vehicle``.
+    """
+    lowest = lowest_speed_kmh(vehicle)
+    if speed_kmh < lowest:
+        rule = (
+            f"must be at least {lowest:.3g} km/h for the spectrum of this vehicle "
+            f"(slower, its axle delays need more than {_MAX_DELAY_PANELS} panels)"
+        )
+        raise InputError(name, speed_kmh, rule)
+
+
 _GL = np.polynomial.legendre.leggauss(8)
 
 
@@ -125,13 +169,7 @@ def _edges(vehicle: Vehicle, model: str, standard: str, V: float, extra_hz) -> n
     offsets = np.array([-8, -4, -2, -1, -0.5, 0, 0.5, 1, 2, 4, 8])
     pts.append((wn[:, None] + width[:, None] * offsets[None, :]).ravel())
     span = 2 * (vehicle.a_c + vehicle.a_b) / V
-    if 2 * _F_DELAY_HZ * span > _MAX_DELAY_PANELS:
-        lowest = 2 * _F_DELAY_HZ * 2 * (vehicle.a_c + vehicle.a_b) / _MAX_DELAY_PANELS * 3.6
-        rule = (
-            f"must be at least {lowest:.3g} km/h for the spectrum of this vehicle "
-            f"(slower, its axle delays need more than {_MAX_DELAY_PANELS} panels)"
-        )
-        raise InputError("speed", V * 3.6, rule)
+    check_spectrum_speed(vehicle, V * 3.6)
     pts.append(np.arange(0.0, 2 * np.pi * _F_DELAY_HZ, np.pi / span))
     edges = np.concatenate(pts)
     edges = edges[(edges >= 0) & (edges <= w_top)]

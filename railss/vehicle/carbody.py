@@ -358,11 +358,13 @@ def carbody_points(vehicle: Vehicle, at=None, x=None) -> list[tuple[str, float]]
     except ValueError:  # a ragged nesting: each item judged below
         xs = np.atleast_1d(np.asarray(x, dtype=object)).tolist()
     for value in xs:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError("x", value, "must be a number of metres")
-        if not (math.isfinite(as_real(value)) and 0 <= value <= vehicle.L):
+        try:
+            metres = as_real(value)  # int, float, Fraction, Decimal, numpy scalars
+        except TypeError:
+            raise InputError("x", value, "must be a number of metres") from None
+        if not (math.isfinite(metres) and 0 <= metres <= vehicle.L):
             raise InputError("x", value, f"must satisfy 0 <= x <= L = {vehicle.L:g} m")
-        value = float(value) + 0.0  # no -0.0
+        value = metres + 0.0  # no -0.0
         out.append((f"x={value:g}", value))
     if not out:
         raise InputError("points", [], "must name at least one point (--at) or position (--x)")
