@@ -355,7 +355,8 @@ def _judge(argv, code, out, err, caught, before, after):
             return f"exit 2 but files written: {sorted(made | changed)}"
         return None if _names_culprit(argv, lines[0]) else f"names no option: {lines[0]}"
     if code in (0, 3):  # 3: railss sweep with failed cases, summarised on stderr
-        if code == 0 and err != "":
+        notes = all(line.startswith("railss: note: ") for line in err.splitlines())
+        if code == 0 and not notes:  # a run that succeeds may only note what it assumed
             return f"exit 0 with stderr: {err[:300]!r}"
         if "--json" in argv:
             try:

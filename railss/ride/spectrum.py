@@ -60,6 +60,7 @@ def lowest_speed_kmh(vehicle: Vehicle) -> float:
     Parameters
     ----------
     vehicle : Vehicle
+        Whose axle spacing (``a_c``, ``a_b``) sets the delays.
 
     Returns
     -------
