@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import InputError, ParameterError
 
-__all__ = ["as_real", "finite_real"]
+__all__ = ["as_real", "finite_bounds", "finite_real"]
 
 
 def as_real(value: object) -> float:
@@ -90,3 +90,31 @@ def finite_real(
     if not math.isfinite(out):
         raise error(name, shown, "must be finite")
     return out
+
+
+def finite_bounds(name: str, given: object) -> tuple[float, float]:
+    """``(lo, hi)`` of a parameter's range: two finite real numbers with ``lo < hi``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter the bounds belong to; the error names it.
+    given : object
+        The bounds as given, a pair of real scalars (see :func:`as_real`).
+
+    Returns
+    -------
+    tuple of float
+
+    Raises
+    ------
+    InputError
+        ``bounds must be two numbers (lo, hi)`` or ``bounds must be finite with lo < hi``.
+    """
+    try:
+        lo, hi = (as_real(x) for x in given)
+    except (TypeError, ValueError):
+        raise InputError(name, given, "bounds must be two numbers (lo, hi)") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise InputError(name, given, "bounds must be finite with lo < hi")
+    return lo, hi

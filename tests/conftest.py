@@ -1,4 +1,4 @@
-"""Shared fixtures: the Table 1 vehicle and randomly perturbed vehicles."""
+"""Shared fixtures and helpers: the Table 1 vehicle, perturbed vehicles, a refused call."""
 
 import numpy as np
 import pytest
@@ -43,3 +43,21 @@ def ss_response(sys, omega) -> np.ndarray:
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     eye = np.eye(A.shape[0])
     return np.stack([C @ np.linalg.solve(1j * w * eye - A, B) + D for w in omega], axis=-1)
+
+
+def refused(call, name: str, rule: str):
+    """The InputError of ``call()``, which must name ``name`` and hold ``rule`` in its rule.
+
+    Warnings are errors meanwhile: a refusal that first warns (overflow, ...) fails.
+    """
+    import warnings
+
+    from railss.errors import InputError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError) as info:
+            call()
+    assert info.value.name == name, str(info.value)
+    assert rule in info.value.rule, str(info.value)
+    return info.value

@@ -12,21 +12,11 @@ import pytest
 import railss
 from railss.active.actuator import BANDWIDTH_MAX_HZ, BANDWIDTH_MIN_HZ, Actuator, as_actuator
 from railss.active.controllers import skyhook
-from railss.errors import InputError
 from railss.standards.weighting import wab_abcd
+from tests.conftest import refused
 
 K = skyhook(2e4)
 NAN = float("nan")
-
-
-def _refused(call, name, fragment):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        with pytest.raises(InputError) as info:
-            call()
-    assert info.value.name == name
-    assert fragment in info.value.rule
-    return info.value
 
 
 def test_nan_system_is_refused_without_hanging():
@@ -60,20 +50,20 @@ def test_nan_system_is_refused_without_hanging():
 
 
 def test_nan_denominator_is_an_input_error():
-    _refused(lambda: Actuator(system=ct.tf([1], [1, NAN])), "system", "finite")
-    _refused(lambda: as_actuator(ct.tf([1], [1, NAN])), "actuator", "finite")
+    refused(lambda: Actuator(system=ct.tf([1], [1, NAN])), "system", "finite")
+    refused(lambda: as_actuator(ct.tf([1], [1, NAN])), "actuator", "finite")
 
 
 @pytest.mark.parametrize("f", [1e308, 1e6, 1e12, -1.0, 0.0, 5e-324, 1e-4, float("inf"), NAN])
 def test_bandwidth_out_of_range(f):
-    exc = _refused(lambda: Actuator(f), "bandwidth_hz", "0.001 to 100000 Hz")
+    exc = refused(lambda: Actuator(f), "bandwidth_hz", "0.001 to 100000 Hz")
     assert exc.value == f or f != f
 
 
 def test_huge_int_bandwidth_is_an_input_error():
-    _refused(lambda: Actuator(bandwidth_hz=10**400), "bandwidth_hz", "100000 Hz")
-    _refused(lambda: Actuator(bandwidth_hz="10"), "bandwidth_hz", "real number")
-    _refused(lambda: Actuator(bandwidth_hz=True), "bandwidth_hz", "real number")
+    refused(lambda: Actuator(bandwidth_hz=10**400), "bandwidth_hz", "100000 Hz")
+    refused(lambda: Actuator(bandwidth_hz="10"), "bandwidth_hz", "real number")
+    refused(lambda: Actuator(bandwidth_hz=True), "bandwidth_hz", "real number")
 
 
 @pytest.mark.parametrize(
@@ -87,16 +77,16 @@ def test_huge_int_bandwidth_is_an_input_error():
 )
 @pytest.mark.parametrize("a", [1e308, 1e12, 5e-324, ct.tf([1], [1, 1e12])])
 def test_api_blames_the_actuator(call, a):
-    _refused(lambda: call(a), "actuator", "")
+    refused(lambda: call(a), "actuator", "")
 
 
 def test_fast_and_slow_system_poles():
-    _refused(lambda: Actuator(system=ct.tf([1e12], [1, 1e12])), "system", "|s| <=")
-    _refused(lambda: Actuator(system=ct.tf([1e-300], [1, 1e-300])), "system", "Re s <=")
+    refused(lambda: Actuator(system=ct.tf([1e12], [1, 1e12])), "system", "|s| <=")
+    refused(lambda: Actuator(system=ct.tf([1e-300], [1, 1e-300])), "system", "Re s <=")
     lightly = ct.tf([1e4], [1, 1e-14, 1e4])  # stable, but does not decay in any ride
-    _refused(lambda: Actuator(system=lightly), "system", "Re s <=")
-    _refused(lambda: Actuator(system=ct.tf([1], [1e-300, 1, 1])), "system", "|s| <=")
-    _refused(lambda: Actuator(system=ct.tf([1], [1, -1])), "system", "stable")
+    refused(lambda: Actuator(system=lightly), "system", "Re s <=")
+    refused(lambda: Actuator(system=ct.tf([1], [1e-300, 1, 1])), "system", "|s| <=")
+    refused(lambda: Actuator(system=ct.tf([1], [1, -1])), "system", "stable")
 
 
 def test_bounds_are_accepted_and_finite():
@@ -117,15 +107,15 @@ def test_bounds_are_accepted_and_finite():
 
 
 def test_direct_errors_name_the_argument_and_show_the_value():
-    exc = _refused(lambda: Actuator(system=3), "system", "StateSpace or TransferFunction")
+    exc = refused(lambda: Actuator(system=3), "system", "StateSpace or TransferFunction")
     assert exc.value == 3
-    exc = _refused(lambda: Actuator(system=ct.tf([1], [1, -1])), "system", "stable")
+    exc = refused(lambda: Actuator(system=ct.tf([1], [1, -1])), "system", "stable")
     assert isinstance(exc.value, ct.TransferFunction)
-    exc = _refused(lambda: as_actuator("fast"), "actuator", "StateSpace or TransferFunction")
+    exc = refused(lambda: as_actuator("fast"), "actuator", "StateSpace or TransferFunction")
     assert exc.value == "fast"
-    _refused(lambda: Actuator(bandwidth_hz=-1), "bandwidth_hz", "real number")
-    _refused(lambda: railss.comfort(None, 200.0, controller=K, actuator=-1), "actuator", "Hz")
-    _refused(lambda: Actuator(), "bandwidth_hz", "give one of")
+    refused(lambda: Actuator(bandwidth_hz=-1), "bandwidth_hz", "real number")
+    refused(lambda: railss.comfort(None, 200.0, controller=K, actuator=-1), "actuator", "Hz")
+    refused(lambda: Actuator(), "bandwidth_hz", "give one of")
 
 
 def test_actuator_on_a_weighting_pole_with_no_command_runs():

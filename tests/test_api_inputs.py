@@ -16,20 +16,11 @@ import pytest
 import railss
 from railss.active.controllers import skyhook
 from railss.errors import InputError
+from tests.conftest import refused
 
 V = railss.Vehicle()
 K = skyhook(2e4)
 HUGE = 10**400  # an int no float holds
-
-
-def _refused(call, name: str, rule: str) -> InputError:
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        with pytest.raises(InputError) as info:
-            call()
-    assert info.value.name == name, str(info.value)
-    assert rule in info.value.rule, str(info.value)
-    return info.value
 
 
 CASES = {
@@ -153,7 +144,7 @@ CASES = {
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_a_bad_argument_is_an_input_error_naming_it(case):
     call, name, rule = CASES[case]
-    _refused(call, name, rule)
+    refused(call, name, rule)
 
 
 def test_numpy_integer_bending_counts_are_whole_numbers():
@@ -164,18 +155,18 @@ def test_numpy_integer_bending_counts_are_whole_numbers():
 
 def test_write_modal_file_checks_its_vehicle_grid_and_path(tmp_path):
     target = tmp_path / "beam.toml"
-    _refused(lambda: railss.write_modal_file(0, target), "vehicle", "Vehicle")
-    _refused(lambda: railss.write_modal_file(V, target, points=HUGE), "points", "4 to 100000")
-    _refused(lambda: railss.write_modal_file(V, None), "path", "must be a path")
+    refused(lambda: railss.write_modal_file(0, target), "vehicle", "Vehicle")
+    refused(lambda: railss.write_modal_file(V, target, points=HUGE), "points", "4 to 100000")
+    refused(lambda: railss.write_modal_file(V, None), "path", "must be a path")
     assert list(tmp_path.iterdir()) == []
 
 
 def test_write_report_checks_dpi_and_speeds_before_any_work(tmp_path):
     out = tmp_path / "rep"
     for dpi in (0, -1, 1, 2.5, True, "", 1e308):
-        _refused(lambda d=dpi: railss.write_report(out, dpi=d, progress=False), "dpi", "30 to 600")
-    _refused(lambda: railss.write_report(out, speeds_kmh=None, progress=False), "speeds_kmh", "")
-    _refused(lambda: railss.write_report(None, progress=False), "--out", "must be a path")
+        refused(lambda d=dpi: railss.write_report(out, dpi=d, progress=False), "dpi", "30 to 600")
+    refused(lambda: railss.write_report(out, speeds_kmh=None, progress=False), "speeds_kmh", "")
+    refused(lambda: railss.write_report(None, progress=False), "--out", "must be a path")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -186,10 +177,10 @@ def test_the_spectrum_refuses_a_speed_whose_axle_delays_need_too_many_panels(tmp
 
     lowest = 2 * 150.0 * 2 * (V.a_c + V.a_b) / 100_000 * 3.6
     assert lowest == pytest.approx(0.2329, abs=1e-4)
-    err = _refused(lambda: comfort_spectrum(V, 0.001), "speed", "at least 0.233 km/h")
+    err = refused(lambda: comfort_spectrum(V, 0.001), "speed", "at least 0.233 km/h")
     assert err.value == pytest.approx(0.001)
     out = tmp_path / "rep"
-    _refused(lambda: railss.write_report(out, speeds_kmh=[0.001], progress=False), "speeds_kmh", "")
+    refused(lambda: railss.write_report(out, speeds_kmh=[0.001], progress=False), "speeds_kmh", "")
     assert list(tmp_path.iterdir()) == []  # nothing left of the report begun
     spec = comfort_spectrum(V, 0.25)  # just above: computed, finite
     assert np.all(np.isfinite(spec.variance))
@@ -206,35 +197,34 @@ def test_acceleration_response_at_the_lowest_speed_has_a_valid_system_name():
 def test_scheduled_controller_arguments_are_checked():
     # a number for the controllers, arrays for the rule and the side, ints beyond a float
     S = railss.ScheduledController
-    _refused(lambda: S((100.0, 200.0), 0), "controllers", "list of controllers")
-    _refused(lambda: S((100.0, 200.0), (K, K), rule=np.array([])), "rule", "nearest")
-    _refused(lambda: S((100.0, 200.0), (K, K), outside=np.array([])), "outside", "hold")
-    _refused(lambda: S((100.0, HUGE), (K, K)), "speeds_kmh", "finite numbers > 0")
+    refused(lambda: S((100.0, 200.0), 0), "controllers", "list of controllers")
+    refused(lambda: S((100.0, 200.0), (K, K), rule=np.array([])), "rule", "nearest")
+    refused(lambda: S((100.0, 200.0), (K, K), outside=np.array([])), "outside", "hold")
+    refused(lambda: S((100.0, HUGE), (K, K)), "speeds_kmh", "finite numbers > 0")
     schedule = S((100.0, 200.0), (K, K))
-    _refused(lambda: schedule.at(HUGE), "speed_kmh", "finite")
-    _refused(lambda: schedule.index(HUGE), "speed_kmh", "finite")
+    refused(lambda: schedule.at(HUGE), "speed_kmh", "finite")
+    refused(lambda: schedule.index(HUGE), "speed_kmh", "finite")
     assert schedule.index(160.0) == 1  # nearest: 200 km/h (an accepted call, for contrast)
 
 
 def test_controller_files_name_their_arguments(tmp_path):
     good = railss.write_controller(K, tmp_path / "k.json")
-    _refused(lambda: railss.write_controller(K, None), "path", "must be a path")
+    refused(lambda: railss.write_controller(K, None), "path", "must be a path")
     # a write that fails is an InputError under the path (a bare FileNotFoundError before)
-    _refused(lambda: railss.write_controller(K, "/proc/x.json"), "path", "cannot be written")
-    _refused(lambda: railss.write_controller(K, tmp_path / "c.json", option=[]), "option", "str")
-    _refused(lambda: railss.read_controller(good, vehicle=0), "vehicle", "Vehicle")
+    refused(lambda: railss.write_controller(K, "/proc/x.json"), "path", "cannot be written")
+    refused(lambda: railss.write_controller(K, tmp_path / "c.json", option=[]), "option", "str")
+    refused(lambda: railss.read_controller(good, vehicle=0), "vehicle", "Vehicle")
     # a bytes path is a path (a TypeError once the file was written)
     got = railss.write_controller(K, bytes(tmp_path / "b.json"))
     assert got == tmp_path / "b.json"
     assert railss.read_controller(got).D.tolist() == railss.read_controller(good).D.tolist()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["b.json", "k.json"]
-    _refused(lambda: railss.read_modal_file(good, option=math.nan), "option", "str")
+    refused(lambda: railss.read_modal_file(good, option=math.nan), "option", "str")
 
 
 def test_a_feedback_too_stiff_for_the_gradient_is_an_error_not_nan():
     # skyhook(1e12) at the three points: rounding leaves a variance <= 0 in the exact-gradient
     # route, whose sqrt gave NaN (a RuntimeWarning) as the optimiser's objective
-    from railss.errors import InputError
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -265,7 +255,7 @@ def test_the_report_refuses_a_speed_below_the_spectrum_before_any_work(tmp_path)
     import time
 
     start = time.process_time()
-    err = _refused(
+    err = refused(
         lambda: railss.write_report(tmp_path / "rep", speeds_kmh=[250.0, 0.1], progress=False),
         "speeds_kmh",
         "at least 0.233 km/h",

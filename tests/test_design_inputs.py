@@ -9,19 +9,9 @@ import pytest
 
 import railss
 from railss.active.structures import BandPassSkyhook, StaticStructure, centre_skyhook_structure
-from railss.errors import InputError
+from tests.conftest import refused
 
 PARAMS = {"c_zc": (1e4, 3e4)}
-
-
-def _refused(call, name, fragment):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        with pytest.raises(InputError) as exc:
-            call()
-    assert exc.value.name == name
-    assert fragment in exc.value.rule
-    return exc.value
 
 
 def _optimize(**kw):
@@ -40,12 +30,12 @@ BAD_MAX_ITER = [math.nan, math.inf, -math.inf, 1e308, 10**400, None, [1], object
 
 @pytest.mark.parametrize("max_iter", BAD_MAX_ITER, ids=repr)
 def test_optimize_refuses_a_bad_max_iter(max_iter):
-    _refused(lambda: _optimize(max_iter=max_iter), "max_iter", "integer from 1 to 10000")
+    refused(lambda: _optimize(max_iter=max_iter), "max_iter", "integer from 1 to 10000")
 
 
 @pytest.mark.parametrize("max_iter", [math.nan, 10**400, 0, 2.5, "250", True], ids=repr)
 def test_tune_refuses_a_bad_max_iter(max_iter):
-    _refused(lambda: _tune(max_iter=max_iter), "max_iter", "integer from 1 to 10000")
+    refused(lambda: _tune(max_iter=max_iter), "max_iter", "integer from 1 to 10000")
 
 
 def test_optimize_with_a_structure_refuses_a_bad_max_iter():
@@ -53,7 +43,7 @@ def test_optimize_with_a_structure_refuses_a_bad_max_iter():
         speeds_kmh=[250.0], controller=BandPassSkyhook(), constraints={"force_rms_N": 2e3},
         max_iter=0, progress=False,
     )  # fmt: skip
-    _refused(call, "max_iter", "integer from 1 to 10000")
+    refused(call, "max_iter", "integer from 1 to 10000")
 
 
 @pytest.mark.parametrize("max_iter", [1, np.int64(2)], ids=repr)
@@ -71,7 +61,7 @@ def test_an_integer_max_iter_is_accepted(max_iter):
     ids=repr,
 )  # fmt: skip
 def test_bad_points_are_refused_naming_at(run, at, fragment):
-    _refused(lambda: run(region="points", at=at), "at", fragment)
+    refused(lambda: run(region="points", at=at), "at", fragment)
 
 
 def test_one_point_name_and_numpy_positions_are_accepted():
@@ -89,7 +79,7 @@ def test_one_point_name_and_numpy_positions_are_accepted():
     ids=repr,
 )  # fmt: skip
 def test_tune_refuses_a_bad_force_budget(target, fragment):
-    _refused(lambda: _tune(force_rms_target=target), "force_rms_target", fragment)
+    refused(lambda: _tune(force_rms_target=target), "force_rms_target", fragment)
 
 
 def test_the_smallest_force_budget_gives_finite_history():
@@ -145,7 +135,7 @@ THETA = {"g1": 3e4, "g2": 3e4, "f_l": 0.2, "f_h": 10.0}
 )  # fmt: skip
 def test_bandpass_values_giving_non_finite_matrices_are_refused(method, change, name, fragment):
     s = BandPassSkyhook()
-    _refused(lambda: getattr(s, method)({**THETA, **change}), name, fragment)
+    refused(lambda: getattr(s, method)({**THETA, **change}), name, fragment)
 
 
 def test_bandpass_at_its_corner_limit_and_outside_the_bounds_is_finite():
@@ -171,18 +161,18 @@ def test_bandpass_at_its_corner_limit_and_outside_the_bounds_is_finite():
     ids=repr,
 )  # fmt: skip
 def test_bad_structure_arguments_are_refused(kw, name, fragment):
-    _refused(lambda: BandPassSkyhook(**kw), name, fragment)
+    refused(lambda: BandPassSkyhook(**kw), name, fragment)
 
 
 def test_static_structure_checks_its_values_and_its_gain():
-    _refused(lambda: centre_skyhook_structure(start={"g_sec": 10**400, "g_centre": 0.0}),
+    refused(lambda: centre_skyhook_structure(start={"g_sec": 10**400, "g_centre": 0.0}),
              "g_sec", "finite")  # fmt: skip
     pivots, forces = ["v_pivot1", "v_pivot2"], ["F_sec1", "F_sec2"]
     s = StaticStructure(
         pivots, forces, {"a": -np.eye(2), "b": -np.eye(2)}, {"a": 0.0, "b": 0.0},
         {"a": (0.0, 1e5), "b": (0.0, 1e5)},
     )  # fmt: skip
-    _refused(lambda: s.realize({"a": 1e308, "b": 1e308}), "theta", "not finite")
+    refused(lambda: s.realize({"a": 1e308, "b": 1e308}), "theta", "not finite")
     K = s.realize({"a": np.int64(5), "b": Fraction(1, 2)})
     assert np.isfinite(np.asarray(K.D)).all()
 
@@ -203,7 +193,7 @@ def test_static_structure_checks_its_values_and_its_gain():
     ids=repr,
 )  # fmt: skip
 def test_design_plant_refuses_bad_arguments(kw, name, fragment):
-    _refused(lambda: railss.design_plant(**kw), name, fragment)
+    refused(lambda: railss.design_plant(**kw), name, fragment)
 
 
 @pytest.mark.parametrize("standard", ["sperling", "iso2631-1", "en12299"])
@@ -227,4 +217,4 @@ def test_design_plant_takes_whole_orders_and_numpy_weights():
 def test_lqg_refuses_an_overflowing_sensor_noise():
     from railss.design.lqg import _noise
 
-    _refused(lambda: _noise(("acc_centre",), 10**400), "sensor_noise", "finite number > 0")
+    refused(lambda: _noise(("acc_centre",), 10**400), "sensor_noise", "finite number > 0")

@@ -11,16 +11,14 @@ import railss
 from railss.active.controllers import skyhook
 from railss.errors import InputError
 from railss.studies.robust import _unstable_pole
+from tests.conftest import refused
 
 AXES = {"m_c": [34000.0]}
 
 
 def _refused(name: str, rule: str, *args, **kwargs) -> InputError:
-    with pytest.raises(InputError) as info:
-        railss.sweep(*args, **kwargs)
-    assert info.value.name == name
-    assert rule in info.value.rule
-    return info.value
+    """:func:`tests.conftest.refused` of ``railss.sweep(*args, **kwargs)``."""
+    return refused(lambda: railss.sweep(*args, **kwargs), name, rule)
 
 
 def _wrong_sign(gain: float = 2e5) -> ct.StateSpace:

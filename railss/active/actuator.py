@@ -204,9 +204,7 @@ def _system(sys) -> tuple[tuple, tuple]:
     # every coefficient finite before python-control converts the system (NaN hangs slycot)
     with np.errstate(all="ignore"):
         if isinstance(sys, ct.TransferFunction):
-            num, den = _finite((sys.num[0][0], sys.den[0][0]), sys)
-            num = np.trim_zeros(np.atleast_1d(num), "f")
-            den = np.trim_zeros(np.atleast_1d(den), "f")
+            num, den = _num_den(sys, sys)
             if not len(den):
                 raise InputError("system", sys, "must have a nonzero denominator")
             if len(num) > len(den):
@@ -214,7 +212,6 @@ def _system(sys) -> tuple[tuple, tuple]:
             _check_poles(_roots(den), sys)
             ss = ct.ss(sys)
         else:
-            _finite((sys.A, sys.B, sys.C, sys.D), sys)
             ss = sys
         A, B, C, D = _finite((getattr(ss, k) for k in "ABCD"), sys)
         n = A.shape[0]
@@ -225,11 +222,14 @@ def _system(sys) -> tuple[tuple, tuple]:
             poles = np.full(1, np.inf)
         _check_poles(poles, sys)
         if isinstance(sys, ct.StateSpace):
-            tf = ct.tf(sys)
-            num, den = _finite((tf.num[0][0], tf.den[0][0]), sys)
-            num = np.trim_zeros(np.atleast_1d(num), "f")
-            den = np.trim_zeros(np.atleast_1d(den), "f")
+            num, den = _num_den(ct.tf(sys), sys)
     return (A, B, C, D), (num, den)
+
+
+def _num_den(tf, sys) -> tuple[np.ndarray, np.ndarray]:
+    """The numerator and denominator of a SISO transfer function, finite, leading zeros off."""
+    num, den = _finite((tf.num[0][0], tf.den[0][0]), sys)
+    return np.trim_zeros(np.atleast_1d(num), "f"), np.trim_zeros(np.atleast_1d(den), "f")
 
 
 def as_actuator(actuator) -> Actuator | None:

@@ -41,6 +41,7 @@ import numpy as np
 from ..errors import InputError
 from ..io.output import write_atomic
 from ..realvalue import as_real
+from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .actuator import actuated_realization, as_actuator
 from .closedloop import controller_matrices as _realization
@@ -264,8 +265,8 @@ def read_controller(
         For a file of neither format, naming the option, the file and the
         entry.
     """
-    if vehicle is not None and not isinstance(vehicle, Vehicle):
-        raise InputError("vehicle", vehicle, "must be a railss.Vehicle")
+    if vehicle is not None:  # None: no signal check, not Table 1's
+        vehicle = as_vehicle(vehicle)
     data = read_json(path, option)
     where = os.fsdecode(path)
     if not (isinstance(data, dict) and "schedule" in data):

@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     import control as ct
 
 from ..errors import InputError
-from ..realvalue import as_real, finite_real
+from ..realvalue import finite_bounds, finite_real
 from ..vehicle.argument import as_vehicle
 from ..vehicle.params import Vehicle
 from .controllers import check_signals, modal_skyhook, static_gain
@@ -83,7 +83,7 @@ class ControllerStructure:
         self.start = self._values("start", start)
         lo, hi = {}, {}
         for name in self._keys("bounds", bounds):
-            a, b = self._bounds(name, bounds[name])
+            a, b = finite_bounds(name, bounds[name])
             if not a <= self.start[name] <= b:
                 raise InputError(
                     name, bounds[name], f"bounds must contain the start value {self.start[name]:g}"
@@ -106,17 +106,6 @@ class ControllerStructure:
                 raise InputError(name, scale, f"the scale must be one of {', '.join(SCALES)}")
             if scale == "log" and lo[name] <= 0:
                 raise InputError(name, self.bounds[name], "a log scale needs bounds lo > 0")
-
-    @staticmethod
-    def _bounds(name: str, given) -> tuple[float, float]:
-        """``(lo, hi)`` of one parameter: two finite real numbers, ``lo < hi``."""
-        try:
-            a, b = (as_real(x) for x in given)
-        except (TypeError, ValueError):
-            raise InputError(name, given, "bounds must be two numbers (lo, hi)") from None
-        if not (math.isfinite(a) and math.isfinite(b) and a < b):
-            raise InputError(name, given, "bounds must be finite with lo < hi")
-        return a, b
 
     def _keys(self, what: str, values) -> list[str]:
         if not isinstance(values, Mapping):

@@ -58,11 +58,9 @@ def check_max_iter(max_iter: object, name: str = "max_iter") -> int:
     InputError
         For anything else, or a value out of range.
     """
-    rule = f"must be an integer from 1 to {MAX_ITER}"
-    if isinstance(max_iter, bool | np.bool_) or not isinstance(max_iter, Integral):
-        raise InputError(name, max_iter, rule)
-    if not 1 <= max_iter <= MAX_ITER:
-        raise InputError(name, max_iter, rule)
+    whole = isinstance(max_iter, Integral) and not isinstance(max_iter, bool | np.bool_)
+    if not whole or not 1 <= max_iter <= MAX_ITER:
+        raise InputError(name, max_iter, f"must be an integer from 1 to {MAX_ITER}")
     return int(max_iter)
 
 

@@ -29,7 +29,7 @@ import numpy as np
 from ..errors import InputError
 from ..model.sensitivity import REFUSED
 from ..progress import progress_bar
-from ..realvalue import as_real
+from ..realvalue import finite_bounds
 from ..ride.comfort_profile import comfort_profile
 from ..standards.indices import check_index
 from ..track.spectra import as_speeds
@@ -115,12 +115,7 @@ def _check_params(vehicle: Vehicle, params) -> tuple[tuple[str, ...], np.ndarray
                 + (f", {', '.join(equipment)}" if equipment else "")
             )
             raise InputError("params", name, why)
-        try:
-            a, b = (as_real(x) for x in bounds)
-        except (TypeError, ValueError):
-            raise InputError(name, bounds, "bounds must be two numbers (lo, hi)") from None
-        if not (math.isfinite(a) and math.isfinite(b) and a < b):
-            raise InputError(name, bounds, "bounds must be finite with lo < hi")
+        a, b = finite_bounds(name, bounds)
         if name in equipment:  # the item's own rules, at both bounds
             for value in (a, b):
                 try:

@@ -245,7 +245,7 @@ def write_atomic(path: str | os.PathLike, data: str | bytes, *, option: str | No
         ``path``.
     """
     mode = "wb" if isinstance(data, bytes) else "w"
-    path = check_output_file(path, option or "path")  # a Path, also for a bytes path
+    path = _path_text(path, option or "path")  # its text as given (bytes too); checked below
     guard = output_errors(option, path) if option else contextlib.nullcontext()
     with (
         guard,

@@ -266,7 +266,8 @@ def check_indices(names: str | Iterable[str]) -> tuple[str, ...]:
     elif isinstance(names, np.ndarray) and names.ndim == 1:
         items = names.tolist()
     else:
-        raise InputError("index", names, f"must be one of {', '.join(INDICES)} or a list of them")
+        rule = f"must be an index name or a list of them: {', '.join(INDICES)}"
+        raise InputError("index", names, rule)
     out = tuple(dict.fromkeys(check_index(n) for n in items))
     if not out:
         raise InputError("index", names, "must name at least one index")

@@ -32,7 +32,7 @@ from ..vehicle.params import Vehicle
 from .cases import CaseTable, _is_0d, _vehicles, real_number
 from .result import SweepResult
 
-__all__ = ["BATCH", "DEFAULT_PROFILE_POINTS", "Study", "resolve_index"]
+__all__ = ["BATCH", "DEFAULT_PROFILE_POINTS", "Study"]
 
 
 DEFAULT_PROFILE_POINTS = 265
@@ -44,32 +44,6 @@ BATCH = 256
 Chunks are whole batches, so every engine evaluates the same batches and the
 results do not depend on where the chunk boundaries fall.
 """
-
-
-def resolve_index(index: object, duration: object) -> tuple[tuple[str, ...], float | None]:
-    """The checked comfort indices and run length of a sweep.
-
-    Parameters
-    ----------
-    index : str or iterable of str
-        As for :func:`railss.ride.comfort_index.comfort`.
-    duration : float, optional
-        Run length T, s, of the vibration dose value (adds ``vdv``).
-
-    Returns
-    -------
-    names : tuple of str
-    duration : float or None
-
-    Raises
-    ------
-    InputError
-        Named ``index`` for neither a name nor an iterable of names, or an
-        unknown name; named ``duration`` as for ``comfort``.
-    """
-    if not isinstance(index, str | Iterable):
-        raise InputError("index", index, "must be an index name or a list of them")
-    return _resolve_indices(index, duration)
 
 
 # --------------------------------------------------------------- one chunk
@@ -136,7 +110,7 @@ class Study:
         x = None if x is None else tuple(real_number("x", v) for v in np.atleast_1d(x).tolist())
         if not isinstance(self.method, str) or self.method not in METHODS:
             raise InputError("method", self.method, f"must be one of {', '.join(METHODS)}")
-        index, duration = resolve_index(self.index, self.duration)
+        index, duration = _resolve_indices(self.index, self.duration)
         fields = {
             "index": index,
             "duration": duration,

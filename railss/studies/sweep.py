@@ -37,13 +37,13 @@ from ..covariance.stacked import case_cost
 from ..engine import Engine
 from ..errors import InputError
 from ..progress import progress_enabled
-from ..ride.comfort_index import METHODS
+from ..ride.comfort_index import METHODS, _resolve_indices
 from ..standards.weighting import check_standard
 from ..track.standard import track_spectrum
 from ..vehicle.carbody import carbody_points
 from ..vehicle.params import Vehicle
 from .cases import ALIASES, CaseTable, axis_items, check_equipment_axes, grid_axes
-from .chunks import BATCH, DEFAULT_PROFILE_POINTS, Study, _pair, _run_chunk, resolve_index
+from .chunks import BATCH, DEFAULT_PROFILE_POINTS, Study, _pair, _run_chunk
 from .result import SweepResult
 from .robust import robust_sweep
 
@@ -174,7 +174,7 @@ def sweep(
 
 def _robust_options(index, duration, standard, engine) -> None:
     """Refuse, with ``controller``, an option the robustness sweep does not take."""
-    names, duration = resolve_index(index, duration)
+    names, duration = _resolve_indices(index, duration)
     rule = "is not taken with controller: a robustness sweep gives N_MV by en12299"
     if duration is not None:
         raise InputError("duration", duration, rule)
